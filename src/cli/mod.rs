@@ -1,0 +1,85 @@
+//! The `cinepilot` subcommands: argument types, dispatch and the error kinds that become exit
+//! statuses in `main`.
+//!
+//! Owns the output formats of DESIGN section 7. Each subcommand loads its inputs through
+//! `files`, calls the pure `core`, and writes to the given writer, so tests can run it in-process
+//! as well as through the real binary.
+
+mod shot;
+mod table;
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand};
+
+use crate::files::{FileError, default_shots_path, load_shot_library};
+
+pub use shot::ShotArgs;
+
+/// Director console for autonomous drone cinematography.
+///
+/// With no subcommand, composes every canonical shot of the bundled dance-duet scene and prints
+/// a table of poses, crops and clearances.
+#[derive(Debug, Parser)]
+#[command(name = "cinepilot", version, about)]
+pub struct Args {
+    /// Shot library to use instead of assets/shots.toml.
+    #[arg(long, global = true, value_name = "FILE")]
+    pub shots: Option<PathBuf>,
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Compose a canonical shot (or every shot, with --all) of a scene.
+    Shot(ShotArgs),
+}
+
+/// Why a command failed, by exit status.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A file or argument is malformed (exit 2).
+    #[error("{0}")]
+    BadInput(String),
+    /// The input is fine but no safe result exists (exit 3).
+    #[error("{0}")]
+    NoSafeResult(String),
+    /// Writing the output failed (exit 1).
+    #[error("cannot write the output: {0}")]
+    Output(#[from] std::io::Error),
+}
+
+impl CliError {
+    pub fn exit_status(&self) -> u8 {
+        match self {
+            CliError::BadInput(_) => 2,
+            CliError::NoSafeResult(_) => 3,
+            CliError::Output(_) => 1,
+        }
+    }
+}
+
+impl From<FileError> for CliError {
+    fn from(e: FileError) -> Self {
+        CliError::BadInput(e.to_string())
+    }
+}
+
+/// The scene `cargo run --release` composes when no subcommand is given.
+pub fn bundled_scene_path() -> PathBuf {
+    default_shots_path()
+        .with_file_name("scenes")
+        .join("dance-duet.toml")
+}
+
+/// Run `args`, writing results to `out`.
+pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
+    let shots_path = args.shots.clone().unwrap_or_else(default_shots_path);
+    let library = load_shot_library(&shots_path)?;
+    match args.command {
+        Some(Command::Shot(shot_args)) => shot::run(&shot_args, &library, out),
+        None => table::run_bundled(&bundled_scene_path(), &library, out),
+    }
+}
