@@ -112,22 +112,17 @@ pub(super) fn run(
         })?),
     };
     let outcomes = match args.shot {
-        Some(shot) => vec![Outcome {
-            request: ShotRequest {
+        Some(shot) => {
+            let request = ShotRequest {
                 shot,
                 primary,
                 side: args.side,
-            },
-            result: compose(
-                &scene,
-                library,
-                &ShotRequest {
-                    shot,
-                    primary,
-                    side: args.side,
-                },
-            ),
-        }],
+            };
+            vec![Outcome {
+                request,
+                result: compose(&scene, library, &request),
+            }]
+        }
         None => compose_all(&scene, library, args.side),
     };
     match args.format {
