@@ -7,6 +7,7 @@
 
 mod shot;
 mod table;
+mod transition;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -16,6 +17,7 @@ use clap::{Parser, Subcommand};
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
 pub use shot::ShotArgs;
+pub use transition::TransitionArgs;
 
 /// Director console for autonomous drone cinematography.
 ///
@@ -35,6 +37,8 @@ pub struct Args {
 pub enum Command {
     /// Compose a canonical shot (or every shot, with --all) of a scene.
     Shot(ShotArgs),
+    /// Solve one blend problem (DESIGN section 5) and print the blend as JSON.
+    Transition(TransitionArgs),
 }
 
 /// Why a command failed, by exit status.
@@ -80,6 +84,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
     let library = load_shot_library(&shots_path)?;
     match args.command {
         Some(Command::Shot(shot_args)) => shot::run(&shot_args, &library, out),
+        Some(Command::Transition(t)) => transition::run(&t, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }
 }

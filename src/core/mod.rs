@@ -8,3 +8,4 @@ pub mod geometry;
 pub mod model;
 pub mod projection;
 pub mod shots;
+pub mod transition;

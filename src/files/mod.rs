@@ -1,13 +1,15 @@
-//! File adapters: reading scene files and the shot library from disk.
+//! File adapters: reading scene files, blend problems and the shot library from disk.
 //!
 //! Owns: extension-based format choice (TOML or JSON), deserialisation with field paths, and
 //! error messages that name the file, the field, the line (where the format gives it) and the
 //! problem. Validation itself is the core's; this module only locates it in the text.
 
 mod document;
+mod problem_file;
 mod scene_file;
 mod shots_file;
 
 pub use document::FileError;
+pub use problem_file::{load_problem, parse_problem};
 pub use scene_file::{load_scene, parse_scene};
 pub use shots_file::{default_shots_path, load_shot_library, parse_shot_library};

@@ -1,0 +1,146 @@
+//! Basis paths: `sigma_i(u) = P_i + d_i(u) v_i(u)` for `u in [0, 1]` (DESIGN section 5).
+//!
+//! `d_i` interpolates the camera-to-subject distance linearly from `|C_0 - P_i|` to
+//! `|C_1 - P_i|`; `v_i` is the slerp of the unit vantage vectors, written as
+//! `v(u) = cos(u Omega) a + sin(u Omega) t` with `t` the unit vector orthogonal to `a` in the
+//! plane of `a` and `b` (stable right up to antipodal vectors). Exactly antipodal vantage vectors
+//! have no such plane: `t` is then the horizontal `z x a`, turned so that it points into the
+//! requested side of the line of action (counter-clockwise for side +1 when it points along the
+//! line), which rotates the camera about +z around the subject on that side.
+
+use crate::core::geometry::{LineOfAction, Side, Vec3, up};
+
+/// The slerp of two unit vectors as a great-circle arc from `a` through angle `omega` toward `t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Arc {
+    pub a: Vec3,
+    pub t: Vec3,
+    pub omega_rad: f64,
+}
+
+impl Arc {
+    /// The arc from unit `a` to unit `b`; `side_hint` chooses the way round antipodal vectors.
+    pub fn between(a: &Vec3, b: &Vec3, side_hint: &Vec3, side: Side) -> Self {
+        let cos = a.dot(b).clamp(-1.0, 1.0);
+        let perp = b - a * cos;
+        let norm = perp.norm();
+        if norm > 1e-12 {
+            return Self {
+                a: *a,
+                t: perp / norm,
+                omega_rad: norm.atan2(cos),
+            };
+        }
+        if cos > 0.0 {
+            // Identical directions: no motion.
+            return Self {
+                a: *a,
+                t: Vec3::zeros(),
+                omega_rad: 0.0,
+            };
+        }
+        let ccw = up().cross(a);
+        let t = if ccw.norm() < 1e-12 {
+            *side_hint
+        } else {
+            let t = ccw.normalize();
+            let toward = t.dot(side_hint);
+            if toward.abs() > 1e-12 {
+                t * toward.signum()
+            } else {
+                t * side.sign()
+            }
+        };
+        Self {
+            a: *a,
+            t,
+            omega_rad: std::f64::consts::PI,
+        }
+    }
+
+    pub fn at(&self, u: f64) -> Vec3 {
+        let (s, c) = (u * self.omega_rad).sin_cos();
+        self.a * c + self.t * s
+    }
+}
+
+/// The basis path around one subject.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BasisPath {
+    pub centre_m: Vec3,
+    pub d0_m: f64,
+    pub d1_m: f64,
+    pub arc: Arc,
+}
+
+impl BasisPath {
+    pub fn at(&self, u: f64) -> Vec3 {
+        self.centre_m + self.arc.at(u) * ((1.0 - u) * self.d0_m + u * self.d1_m)
+    }
+}
+
+/// Both basis paths of a transition from `start` to `end`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BasisPaths {
+    pub a: BasisPath,
+    pub b: BasisPath,
+}
+
+impl BasisPaths {
+    /// The basis paths around `p_a` and `p_b`. Neither end may coincide with a subject (a safe
+    /// camera never does); `side` breaks antipodal ties.
+    pub fn new(p_a: &Vec3, p_b: &Vec3, start: &Vec3, end: &Vec3, side: Side) -> Self {
+        let hint = LineOfAction::through(p_a, p_b)
+            .map(|l| l.normal_into(side))
+            .unwrap_or_else(|| Vec3::y() * side.sign());
+        let path = |p: &Vec3| {
+            let (c0, c1) = (start - p, end - p);
+            BasisPath {
+                centre_m: *p,
+                d0_m: c0.norm(),
+                d1_m: c1.norm(),
+                arc: Arc::between(&c0.normalize(), &c1.normalize(), &hint, side),
+            }
+        };
+        Self {
+            a: path(p_a),
+            b: path(p_b),
+        }
+    }
+
+    /// The blended point `w sigma_A(u) + (1 - w) sigma_B(u)`.
+    pub fn blend(&self, u: f64, w: f64) -> Vec3 {
+        self.a.at(u) * w + self.b.at(u) * (1.0 - w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_start_and_end_at_the_cameras_and_keep_distance_linear() {
+        let (pa, pb) = (Vec3::new(0.0, 0.0, 1.6), Vec3::new(3.0, 0.0, 1.6));
+        let (c0, c1) = (Vec3::new(-1.0, 4.0, 2.0), Vec3::new(5.0, 3.0, 1.0));
+        let paths = BasisPaths::new(&pa, &pb, &c0, &c1, Side::Positive);
+        for p in [paths.a, paths.b] {
+            assert!((p.at(0.0) - c0).norm() < 1e-12 && (p.at(1.0) - c1).norm() < 1e-12);
+            let mid = (p.at(0.5) - p.centre_m).norm();
+            assert!((mid - 0.5 * (p.d0_m + p.d1_m)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn antipodal_vantage_turns_toward_the_requested_side() {
+        let (pa, pb) = (Vec3::zeros(), Vec3::new(4.0, 0.0, 0.0));
+        // Behind A on the line, then in front of A on the line: antipodal around A.
+        let (c0, c1) = (Vec3::new(-3.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0));
+        for side in [Side::Positive, Side::Negative] {
+            let paths = BasisPaths::new(&pa, &pb, &c0, &c1, side);
+            let mid = paths.a.at(0.5);
+            assert!((mid.norm() - 3.0).abs() < 1e-12);
+            assert!(mid.y * side.sign() > 2.99, "{mid:?}");
+            assert!((paths.a.at(1.0) - c1).norm() < 1e-12);
+        }
+    }
+}

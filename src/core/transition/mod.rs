@@ -1,0 +1,11 @@
+//! Transitions between shots (paper section 7, DESIGN section 5): basis paths around each
+//! subject, the normative blend problem and its solver.
+//!
+//! Owns: the basis paths `sigma_i(u)`, the exact integrator-chain discretisation of the blend
+//! `w(u)`, the per-sample feasible sets of `w_k`, and the optimal, continuously safe blend found
+//! with one convex (clarabel) solve per choice of side around each subject. Pure: the solve time
+//! is measured by the caller.
+
+pub mod basis;
+pub mod blend;
+pub mod solver;

@@ -1,0 +1,396 @@
+//! The blend solver: the global optimum over choices of side, one convex QP (clarabel) each,
+//! then a dense continuous-path check with repair.
+//!
+//! For fixed `u_k` the feasible `w_k` is `[0, 1]` minus one open interval per sphere. Around each
+//! run of consecutive samples where a sphere bites, the blend passes either below the interval
+//! (`w_k <= lo`, nearer `sigma_B`) or above it (`w_k >= hi`). Each choice of sides turns the
+//! problem into a convex QP with box bounds on `w_k`; the choices are explored best-first with
+//! the bound `h sum dist(1/2, [lo_k, hi_k])^2` (no QP can beat it), so usually one or two QPs are
+//! solved. The states are then rolled out with the exact discretisation from the QP's first state
+//! and controls, so they obey it to rounding. The continuous path is checked at least every 5 mm;
+//! where it dips into a sphere between samples, the radius at that interval's samples grows by
+//! the dip and the problem is solved again.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+use crate::core::transition::basis::BasisPaths;
+use crate::core::transition::blend::{
+    BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out,
+};
+
+/// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
+pub const DENSE_SPACING_M: f64 = 0.005;
+/// Margin added to every radius so solver tolerance never leaves a sample inside, metres.
+const RADIUS_MARGIN_M: f64 = 1e-6;
+/// Margin kept from each box bound in `w`, so the rolled-out states keep the bounds.
+const BOX_MARGIN: f64 = 1e-9;
+/// Repairs of the continuous path before giving up.
+const MAX_REPAIRS: usize = 20;
+/// Side combinations explored before giving up.
+const MAX_COMBINATIONS: usize = 4096;
+
+/// How a blend problem ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BlendOutcome {
+    Solved(BlendSolution),
+    /// No safe blend exists; `blocked` lists `(sample, subject)` pairs that make it so.
+    Infeasible {
+        reason: String,
+        blocked: Vec<(usize, usize)>,
+    },
+}
+
+/// A run of consecutive samples where one sphere forbids an interval of `w` inside `[0, 1]`.
+#[derive(Clone, Debug)]
+struct Run {
+    subject: usize,
+    first: usize,
+    /// Forbidden `(lo, hi)` per sample of the run.
+    intervals: Vec<(f64, f64)>,
+}
+
+/// Per-sample box `[lo_k, hi_k]` for one choice of sides, or `None` if the sides conflict.
+fn boxes_for(runs: &[Run], choice: u64, samples: usize) -> Option<Vec<(f64, f64)>> {
+    let mut boxes = vec![(0.0_f64, 1.0_f64); samples + 1];
+    for (r, run) in runs.iter().enumerate() {
+        let above = choice >> r & 1 == 1;
+        for (j, &(lo, hi)) in run.intervals.iter().enumerate() {
+            let b = &mut boxes[run.first + j];
+            if above {
+                b.0 = b.0.max(hi);
+            } else {
+                b.1 = b.1.min(lo);
+            }
+        }
+    }
+    boxes.iter().all(|(lo, hi)| lo <= hi).then_some(boxes)
+}
+
+fn lower_bound(boxes: &[(f64, f64)], h: f64) -> f64 {
+    h * boxes
+        .iter()
+        .map(|&(lo, hi)| (lo - 0.5).max(0.5 - hi).max(0.0).powi(2))
+        .sum::<f64>()
+}
+
+/// The QP for one set of boxes: minimise J subject to the exact discretisation, the boxes and
+/// `|v_k| <= v_max`. Returns the first state and the controls.
+fn solve_qp(problem: &BlendProblem, boxes: &[(f64, f64)]) -> Option<(State, Vec<f64>)> {
+    let n = problem.samples;
+    let h = problem.h();
+    let nx = 5 * (n + 1);
+    let nv = nx + n;
+    let xi = |k: usize, j: usize| 5 * k + j;
+    let vi = |k: usize| nx + k;
+    // Objective: h sum (w^2 - w + 1/4 + lambda w4^2) = 1/2 z'Pz + q'z + const.
+    let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+    let mut q = vec![0.0; nv];
+    for k in 0..=n {
+        pr.push(xi(k, 0));
+        pc.push(xi(k, 0));
+        pv.push(2.0 * h);
+        q[xi(k, 0)] = -h;
+        if problem.lambda > 0.0 {
+            pr.push(xi(k, 4));
+            pc.push(xi(k, 4));
+            pv.push(2.0 * h * problem.lambda);
+        }
+    }
+    let p = CscMatrix::new_from_triplets(nv, nv, pr, pc, pv);
+    // Constraints b - A z in K: equalities first, then inequalities.
+    let (mut ar, mut ac, mut av) = (Vec::new(), Vec::new(), Vec::new());
+    let mut b = Vec::new();
+    let mut row = 0;
+    let fact = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+    for k in 0..n {
+        for m in 0..5 {
+            ar.push(row);
+            ac.push(xi(k + 1, m));
+            av.push(1.0);
+            for j in m..5 {
+                ar.push(row);
+                ac.push(xi(k, j));
+                av.push(-h.powi((j - m) as i32) / fact[j - m]);
+            }
+            ar.push(row);
+            ac.push(vi(k));
+            av.push(-h.powi((5 - m) as i32) / fact[5 - m]);
+            b.push(0.0);
+            row += 1;
+        }
+    }
+    let n_eq = row;
+    for (k, &(lo, hi)) in boxes.iter().enumerate() {
+        ar.push(row);
+        ac.push(xi(k, 0));
+        av.push(1.0);
+        b.push(hi - BOX_MARGIN);
+        row += 1;
+        ar.push(row);
+        ac.push(xi(k, 0));
+        av.push(-1.0);
+        b.push(-(lo + BOX_MARGIN));
+        row += 1;
+    }
+    for k in 0..n {
+        for sign in [1.0, -1.0] {
+            ar.push(row);
+            ac.push(vi(k));
+            av.push(sign);
+            b.push(problem.v_max);
+            row += 1;
+        }
+    }
+    let a = CscMatrix::new_from_triplets(row, nv, ar, ac, av);
+    let cones = [
+        SupportedConeT::ZeroConeT(n_eq),
+        SupportedConeT::NonnegativeConeT(row - n_eq),
+    ];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .build()
+        .ok()?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    solver.solve();
+    if !matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
+        return None;
+    }
+    let x = &solver.solution.x;
+    let x0 = [x[0], x[1], x[2], x[3], x[4]];
+    let v = (0..n)
+        .map(|k| x[vi(k)].clamp(-problem.v_max, problem.v_max))
+        .collect();
+    Some((x0, v))
+}
+
+/// Whether the forbidden intervals cover all of `[0, 1]` (no blend is safe at that sample).
+fn covers_unit(bites: &[Option<(f64, f64)>; 2]) -> bool {
+    let mut ivs: Vec<(f64, f64)> = bites.iter().flatten().copied().collect();
+    ivs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Sweep from 0: every point of [0, 1] must lie strictly inside some open interval.
+    let mut reach = 0.0;
+    for (lo, hi) in ivs {
+        if lo >= reach {
+            return false;
+        }
+        reach = f64::max(reach, hi);
+    }
+    reach > 1.0
+}
+
+/// Runs of samples where a sphere of the given per-sample radii forbids part of `[0, 1]`, or
+/// the samples where the spheres together forbid every blend.
+fn runs(
+    problem: &BlendProblem,
+    paths: &BasisPaths,
+    radii: &[Vec<f64>; 2],
+) -> Result<Vec<Run>, BlendOutcome> {
+    let bites: Vec<[Option<(f64, f64)>; 2]> = (0..=problem.samples)
+        .map(|k| {
+            let u = problem.u(k);
+            let (a, b) = (paths.a.at(u), paths.b.at(u));
+            [0, 1].map(|i| {
+                forbidden_interval(&a, &b, &problem.subjects[i].position_m, radii[i][k])
+                    .filter(|&(lo, hi)| lo < 1.0 && hi > 0.0)
+            })
+        })
+        .collect();
+    let blocked: Vec<(usize, usize)> = bites
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| covers_unit(b))
+        .flat_map(|(k, b)| (0..2).filter(|i| b[*i].is_some()).map(move |i| (k, i)))
+        .collect();
+    if !blocked.is_empty() {
+        return Err(BlendOutcome::Infeasible {
+            reason: describe_blocked(
+                "every blend of the basis paths is inside a safety sphere",
+                &blocked,
+            ),
+            blocked,
+        });
+    }
+    let mut runs: Vec<Run> = Vec::new();
+    for i in 0..2 {
+        let mut current: Option<Run> = None;
+        for (k, b) in bites.iter().enumerate() {
+            match (b[i], current.as_mut()) {
+                (Some(iv), Some(run)) => run.intervals.push(iv),
+                (Some(iv), None) => {
+                    current = Some(Run {
+                        subject: i,
+                        first: k,
+                        intervals: vec![iv],
+                    })
+                }
+                (None, _) => runs.extend(current.take()),
+            }
+        }
+        runs.extend(current.take());
+    }
+    Ok(runs)
+}
+
+/// `what` at `samples 19-31 (subjects 0, 1)`: consecutive samples as ranges.
+fn describe_blocked(what: &str, blocked: &[(usize, usize)]) -> String {
+    let mut samples: Vec<usize> = blocked.iter().map(|(k, _)| *k).collect();
+    samples.dedup();
+    let mut subjects: Vec<usize> = blocked.iter().map(|(_, i)| *i).collect();
+    subjects.sort_unstable();
+    subjects.dedup();
+    let mut ranges: Vec<String> = Vec::new();
+    let mut i = 0;
+    while i < samples.len() {
+        let mut j = i;
+        while j + 1 < samples.len() && samples[j + 1] == samples[j] + 1 {
+            j += 1;
+        }
+        ranges.push(if i == j {
+            samples[i].to_string()
+        } else {
+            format!("{}-{}", samples[i], samples[j])
+        });
+        i = j + 1;
+    }
+    let subjects: Vec<String> = subjects.iter().map(usize::to_string).collect();
+    format!(
+        "{what} at samples {} (subjects {})",
+        ranges.join(", "),
+        subjects.join(", ")
+    )
+}
+
+/// The best blend for the given radii, or why none exists.
+fn best_blend(
+    problem: &BlendProblem,
+    paths: &BasisPaths,
+    radii: &[Vec<f64>; 2],
+) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
+    let runs = runs(problem, paths, radii)?;
+    let h = problem.h();
+    if runs.len() > 12 {
+        return Err(BlendOutcome::Infeasible {
+            reason: format!(
+                "{} separate approaches to the spheres: too many sides to choose",
+                runs.len()
+            ),
+            blocked: runs.iter().map(|r| (r.first, r.subject)).collect(),
+        });
+    }
+    let mut candidates: Vec<(f64, Vec<(f64, f64)>)> = (0..(1u64 << runs.len()))
+        .take(MAX_COMBINATIONS)
+        .filter_map(|c| boxes_for(&runs, c, problem.samples))
+        .map(|boxes| (lower_bound(&boxes, h), boxes))
+        .collect();
+    if candidates.is_empty() {
+        // Every choice of sides conflicts: report where the spheres' intervals meet.
+        let blocked: Vec<(usize, usize)> = runs.iter().map(|r| (r.first, r.subject)).collect();
+        return Err(BlendOutcome::Infeasible {
+            reason: describe_blocked(
+                "no side of the spheres is free all along the path; the spheres meet from",
+                &blocked,
+            ),
+            blocked,
+        });
+    }
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut best: Option<(State, Vec<f64>, f64)> = None;
+    for (bound, boxes) in &candidates {
+        if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
+            break;
+        }
+        if let Some((x0, v)) = solve_qp(problem, boxes) {
+            let j = objective(&roll_out(&x0, &v, h), h, problem.lambda);
+            if best.as_ref().is_none_or(|(_, _, bj)| j < *bj) {
+                best = Some((x0, v, j));
+            }
+        }
+    }
+    best.ok_or_else(|| BlendOutcome::Infeasible {
+        reason: format!(
+            "no blend with |v| <= {} can move between the sides the spheres leave free",
+            problem.v_max
+        ),
+        blocked: runs.iter().map(|r| (r.first, r.subject)).collect(),
+    })
+}
+
+fn finish(
+    problem: &BlendProblem,
+    paths: &BasisPaths,
+    w: Vec<State>,
+    v: Vec<f64>,
+    min_clearance_m: f64,
+) -> BlendSolution {
+    let path_m = w
+        .iter()
+        .enumerate()
+        .map(|(k, x)| paths.blend(problem.u(k), x[0]))
+        .collect();
+    BlendSolution {
+        objective: objective(&w, problem.h(), problem.lambda),
+        w,
+        v,
+        path_m,
+        min_clearance_m,
+    }
+}
+
+/// Solve `problem` (which must be valid): the optimal blend whose continuous path stays outside
+/// every sphere, or why none exists. Returns `w = 1/2` exactly when the average is safe.
+pub fn solve(problem: &BlendProblem) -> BlendOutcome {
+    let paths = problem.basis();
+    let n = problem.samples;
+    let h = problem.h();
+    let average = vec![[0.5, 0.0, 0.0, 0.0, 0.0]; n + 1];
+    let zero = vec![0.0; n];
+    let dense = problem.dense_clearance(&paths, &average, &zero, DENSE_SPACING_M);
+    if dense.clearance_m >= 0.0 {
+        return BlendOutcome::Solved(finish(problem, &paths, average, zero, dense.clearance_m));
+    }
+    let mut radii = problem
+        .subjects
+        .map(|s| vec![s.d_min_m + RADIUS_MARGIN_M; n + 1]);
+    for _ in 0..MAX_REPAIRS {
+        let (x0, v, _) = match best_blend(problem, &paths, &radii) {
+            Ok(b) => b,
+            Err(outcome) => return outcome,
+        };
+        let w = roll_out(&x0, &v, h);
+        let minima = problem.dense_minima(&paths, &w, &v, DENSE_SPACING_M);
+        let clearance = minima
+            .iter()
+            .flatten()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if clearance >= 0.0 {
+            return BlendOutcome::Solved(finish(problem, &paths, w, v, clearance));
+        }
+        // Wherever the path dips into a sphere between samples k and k+1, grow that sphere at
+        // the samples around the interval by the dip (plus 1 mm) and solve again.
+        for (k, m) in minima.iter().enumerate() {
+            for (i, &c) in m.iter().enumerate() {
+                if c < 0.0 {
+                    for r in &mut radii[i][k.saturating_sub(1)..=(k + 2).min(n)] {
+                        *r += -c + 1e-3;
+                    }
+                }
+            }
+        }
+    }
+    BlendOutcome::Infeasible {
+        reason:
+            "the continuous path kept dipping into a sphere between samples after repeated repair"
+                .into(),
+        blocked: Vec::new(),
+    }
+}
