@@ -151,9 +151,6 @@ fn solve_qp(problem: &BlendProblem, boxes: &[(f64, f64)]) -> Option<(State, Vec<
     ];
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
-        .tol_feas(1e-10)
         .build()
         .ok()?;
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
