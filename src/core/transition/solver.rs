@@ -29,8 +29,8 @@ const RADIUS_MARGIN_M: f64 = 1e-6;
 const BOX_MARGIN: f64 = 1e-9;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
-/// Side combinations explored before giving up.
-const MAX_COMBINATIONS: usize = 4096;
+/// Most runs of biting samples whose sides are enumerated (2^12 = 4096 combinations).
+const MAX_RUNS: usize = 12;
 
 /// How a blend problem ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -274,7 +274,7 @@ fn best_blend(
 ) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
     let runs = runs(problem, paths, radii)?;
     let h = problem.h();
-    if runs.len() > 12 {
+    if runs.len() > MAX_RUNS {
         return Err(BlendOutcome::Infeasible {
             reason: format!(
                 "{} separate approaches to the spheres: too many sides to choose",
@@ -284,7 +284,6 @@ fn best_blend(
         });
     }
     let mut candidates: Vec<(f64, Vec<(f64, f64)>)> = (0..(1u64 << runs.len()))
-        .take(MAX_COMBINATIONS)
         .filter_map(|c| boxes_for(&runs, c, problem.samples))
         .map(|boxes| (lower_bound(&boxes, h), boxes))
         .collect();
