@@ -1,9 +1,10 @@
-//! The pure core: models, geometry, projection and shot composition.
+//! The pure core: models, geometry, projection, shot composition, transitions and flight limits.
 //!
 //! Nothing in here performs I/O, reads a clock or knows about a user interface. Every function
 //! takes what it needs as arguments and returns plain data, so the console, the command line,
 //! the tests and the benchmarks all call the very same code.
 
+pub mod flight;
 pub mod geometry;
 pub mod model;
 pub mod projection;

@@ -1,4 +1,5 @@
-//! File adapters: reading scene files, blend problems and the shot library from disk.
+//! File adapters: reading scene files, blend problems, the shot library and vehicle profiles from
+//! disk.
 //!
 //! Owns: extension-based format choice (TOML or JSON), deserialisation with field paths, and
 //! error messages that name the file, the field, the line (where the format gives it) and the
@@ -8,8 +9,10 @@ mod document;
 mod problem_file;
 mod scene_file;
 mod shots_file;
+mod vehicle_file;
 
 pub use document::FileError;
 pub use problem_file::{load_problem, parse_problem};
 pub use scene_file::{load_scene, parse_scene};
 pub use shots_file::{default_shots_path, load_shot_library, parse_shot_library};
+pub use vehicle_file::{default_vehicle_path, load_vehicle, parse_vehicle};

@@ -1,0 +1,11 @@
+//! Flight limits (DESIGN section 6): what a camera trajectory asks of the vehicle, and whether
+//! the vehicle can give it.
+//!
+//! Owns: the differential-flatness map from a C4 position trajectory's derivatives to thrust,
+//! tilt, thrust-to-weight and roll/pitch body rate ([`flatness`]), and the vehicle profile with
+//! its named limits and the per-sample check of every limit ([`profile`]). Pure: reading a
+//! profile from disk is `files::vehicle_file`'s job, choosing a duration from these checks is the
+//! timing layer's.
+
+pub mod flatness;
+pub mod profile;

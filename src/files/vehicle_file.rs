@@ -1,0 +1,225 @@
+//! Vehicle profile files, `assets/vehicles/solo.toml` by default: TOML, or JSON with the same
+//! fields.
+//!
+//! Owns the document layout of a profile (angles in degrees, as in every file) and its conversion
+//! to the core's radians; the core's `VehicleProfile::validate` owns the invariants, and this
+//! module only points its errors at the field and line.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::core::flight::profile::{CinematicLimits, Geofence, InvalidVehicle, VehicleProfile};
+use crate::core::model::{FieldPath, InvalidField};
+use crate::files::FileError;
+use crate::files::document::{Format, deserialize, locate, read_text};
+
+/// The profile read when none is named, relative to the assets folder.
+const DEFAULT_VEHICLE: &str = "vehicles/solo.toml";
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VehicleDoc {
+    name: String,
+    max_horizontal_speed_m_s: f64,
+    max_climb_rate_m_s: f64,
+    max_descent_rate_m_s: f64,
+    max_acceleration_m_s2: f64,
+    max_tilt_deg: f64,
+    thrust_to_weight_min: f64,
+    thrust_to_weight_max: f64,
+    max_body_rate_deg_s: f64,
+    max_yaw_rate_deg_s: f64,
+    gimbal_pitch_min_deg: f64,
+    gimbal_pitch_max_deg: f64,
+    max_gimbal_rate_deg_s: f64,
+    drag_per_s: f64,
+    pace_factor: f64,
+    geofence: GeofenceDoc,
+    cinematic: CinematicDoc,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GeofenceDoc {
+    min_altitude_m: f64,
+    max_altitude_m: f64,
+    max_distance_m: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CinematicDoc {
+    max_camera_yaw_rate_deg_s: f64,
+    max_gimbal_rate_deg_s: f64,
+}
+
+impl From<VehicleDoc> for VehicleProfile {
+    fn from(doc: VehicleDoc) -> Self {
+        VehicleProfile {
+            name: doc.name,
+            max_horizontal_speed_m_s: doc.max_horizontal_speed_m_s,
+            max_climb_rate_m_s: doc.max_climb_rate_m_s,
+            max_descent_rate_m_s: doc.max_descent_rate_m_s,
+            max_acceleration_m_s2: doc.max_acceleration_m_s2,
+            max_tilt_rad: doc.max_tilt_deg.to_radians(),
+            thrust_to_weight_min: doc.thrust_to_weight_min,
+            thrust_to_weight_max: doc.thrust_to_weight_max,
+            max_body_rate_rad_s: doc.max_body_rate_deg_s.to_radians(),
+            max_yaw_rate_rad_s: doc.max_yaw_rate_deg_s.to_radians(),
+            gimbal_pitch_min_rad: doc.gimbal_pitch_min_deg.to_radians(),
+            gimbal_pitch_max_rad: doc.gimbal_pitch_max_deg.to_radians(),
+            max_gimbal_rate_rad_s: doc.max_gimbal_rate_deg_s.to_radians(),
+            drag_per_s: doc.drag_per_s,
+            geofence: Geofence {
+                min_altitude_m: doc.geofence.min_altitude_m,
+                max_altitude_m: doc.geofence.max_altitude_m,
+                max_distance_m: doc.geofence.max_distance_m,
+            },
+            cinematic: CinematicLimits {
+                max_camera_yaw_rate_rad_s: doc.cinematic.max_camera_yaw_rate_deg_s.to_radians(),
+                max_gimbal_rate_rad_s: doc.cinematic.max_gimbal_rate_deg_s.to_radians(),
+            },
+            pace_factor: doc.pace_factor,
+        }
+    }
+}
+
+/// The core names a field as the file does, dotted into tables; make it a path `locate` can find.
+fn as_invalid_field(e: InvalidVehicle) -> InvalidField {
+    let field = e
+        .field
+        .split('.')
+        .fold(FieldPath::default(), |path, key| path.key(key));
+    InvalidField {
+        field,
+        problem: e.problem,
+    }
+}
+
+/// Where the vehicle profile is read from when none is given:
+/// `$CINEPILOT_ASSETS/vehicles/solo.toml` when that variable is set, else the `assets/` folder of
+/// the source tree the binary was built from.
+pub fn default_vehicle_path() -> PathBuf {
+    let assets = std::env::var_os("CINEPILOT_ASSETS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"));
+    assets.join(DEFAULT_VEHICLE)
+}
+
+/// Parse and validate the text of a vehicle profile; `path` names it in errors and picks the
+/// format.
+pub fn parse_vehicle(path: &Path, text: &str) -> Result<VehicleProfile, FileError> {
+    let format = Format::of(path)?;
+    let doc: VehicleDoc = deserialize(path, text, format)?;
+    let profile = VehicleProfile::from(doc);
+    profile
+        .validate()
+        .map_err(|e| locate(path, text, format, as_invalid_field(e)))?;
+    Ok(profile)
+}
+
+/// Read, parse and validate a vehicle profile file.
+pub fn load_vehicle(path: &Path) -> Result<VehicleProfile, FileError> {
+    Format::of(path)?;
+    parse_vehicle(path, &read_text(path)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn bundled() -> String {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets")
+            .join(DEFAULT_VEHICLE);
+        read_text(&path).expect("the bundled profile is readable")
+    }
+
+    fn parse(text: &str) -> Result<VehicleProfile, FileError> {
+        parse_vehicle(Path::new("solo.toml"), text)
+    }
+
+    /// The line of `key = ` in `text`, 1-based.
+    fn line_of(text: &str, key: &str) -> usize {
+        let prefix = format!("{key} =");
+        let at = text.lines().position(|l| l.starts_with(&prefix));
+        at.expect("the key is in the text") + 1
+    }
+
+    /// The bundled profile with `key` set to `value` (written as TOML).
+    fn bundled_with(key: &str, value: &str) -> String {
+        let good = bundled();
+        let prefix = format!("{key} =");
+        let line = good.lines().find(|l| l.starts_with(&prefix));
+        let line = line.expect("the key is in the bundled file");
+        good.replacen(line, &format!("{key} = {value}"), 1)
+    }
+
+    #[test]
+    fn the_bundled_profile_loads_in_radians() {
+        let profile = parse(&bundled()).expect("the bundled profile is valid");
+        assert_eq!(profile.name, "3DR Solo");
+        assert!((profile.gimbal_pitch_min_rad + std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert_eq!(profile.gimbal_pitch_max_rad, 0.0);
+        assert!(profile.max_tilt_rad > 0.0 && profile.max_tilt_rad < 1.0);
+        assert!(profile.pace_factor >= 1.0);
+    }
+
+    #[test]
+    fn a_negative_speed_names_the_field_and_line() {
+        let key = "max_horizontal_speed_m_s";
+        let bad = bundled_with(key, "-10.0");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some(key), "{e}");
+        assert_eq!(e.line, Some(line_of(&bad, key)));
+        assert!(e.problem.contains("positive"), "{e}");
+    }
+
+    #[test]
+    fn a_pace_factor_below_one_names_the_field() {
+        let e = parse(&bundled_with("pace_factor", "0.8")).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("pace_factor"), "{e}");
+        assert!(e.problem.contains("at least 1"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_field_is_named() {
+        let bad = bundled().replacen("[geofence]\n", "[geofence]\nceiling_m = 50.0\n", 1);
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("geofence.ceiling_m"), "{e}");
+        assert_eq!(e.line, Some(line_of(&bad, "ceiling_m")));
+        assert!(e.problem.contains("unknown field"), "{e}");
+    }
+
+    #[test]
+    fn angles_are_reported_in_the_file_s_degrees() {
+        let e = parse(&bundled_with("gimbal_pitch_max_deg", "-95.0")).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("gimbal_pitch_max_deg"), "{e}");
+        assert!(e.problem.contains("-95"), "{e}");
+    }
+
+    #[test]
+    fn a_table_field_is_located_inside_its_table() {
+        let bad = bundled_with("max_altitude_m", "0.5");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("geofence.max_altitude_m"), "{e}");
+        assert_eq!(e.line, Some(line_of(&bad, "max_altitude_m")));
+    }
+
+    #[test]
+    fn json_reads_the_same_profile() {
+        let toml_text = bundled();
+        let document: toml::Value = toml::from_str(&toml_text).expect("the bundled file is TOML");
+        let json = serde_json::to_string(&document).expect("TOML values serialise as JSON");
+        let from_json = parse_vehicle(Path::new("solo.json"), &json).expect("valid JSON profile");
+        assert_eq!(from_json, parse(&toml_text).expect("valid TOML profile"));
+        let bad = json.replace(
+            "\"gimbal_pitch_max_deg\":0.0",
+            "\"gimbal_pitch_max_deg\":-95.0",
+        );
+        assert_ne!(bad, json);
+        let e = parse_vehicle(Path::new("solo.json"), &bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("gimbal_pitch_max_deg"), "{e}");
+    }
+}
