@@ -108,6 +108,14 @@ impl BasisPaths {
         }
     }
 
+    /// A bound on either basis path's speed `|sigma_i'(u)| <= |d1 - d0| + max(d0, d1) Omega`.
+    pub fn speed_bound(&self) -> f64 {
+        [self.a, self.b]
+            .iter()
+            .map(|p| (p.d1_m - p.d0_m).abs() + p.d0_m.max(p.d1_m) * p.arc.omega_rad)
+            .fold(0.0, f64::max)
+    }
+
     /// The blended point `w sigma_A(u) + (1 - w) sigma_B(u)`.
     pub fn blend(&self, u: f64, w: f64) -> Vec3 {
         self.a.at(u) * w + self.b.at(u) * (1.0 - w)

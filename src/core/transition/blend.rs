@@ -54,17 +54,15 @@ pub struct InvalidProblem {
     pub problem: String,
 }
 
-fn factorial(n: usize) -> f64 {
-    (1..=n).map(|i| i as f64).product()
-}
-
-/// The exact step of the integrator chain over `s` with constant fifth derivative `v`.
+/// The exact step of the integrator chain over `s` with constant fifth derivative `v`:
+/// `x^(m)(u + s) = sum_{j>=m} s^(j-m)/(j-m)! x^(j)(u) + s^(5-m)/(5-m)! v`, in Horner form.
 pub fn step(x: &State, v: f64, s: f64) -> State {
+    let y = [x[0], x[1], x[2], x[3], x[4], v];
     let mut out = [0.0; 5];
     for (m, o) in out.iter_mut().enumerate() {
-        let mut acc = s.powi((5 - m) as i32) / factorial(5 - m) * v;
-        for (j, xj) in x.iter().enumerate().skip(m) {
-            acc += s.powi((j - m) as i32) / factorial(j - m) * xj;
+        let mut acc = y[5];
+        for j in (m..5).rev() {
+            acc = y[j] + acc * s / (j + 1 - m) as f64;
         }
         *o = acc;
     }
@@ -184,6 +182,33 @@ pub fn forbidden_interval(a: &Vec3, b: &Vec3, p: &Vec3, radius: f64) -> Option<(
     Some((r1.min(r2), r1.max(r2)))
 }
 
+/// A bound on `|d sigma / du|` over `[u0, u0 + h]` for the blend that starts at state `x` with
+/// control `v`: `sigma' = w' (sigma_A - sigma_B) + w sigma_A' + (1 - w) sigma_B'`, each factor
+/// bounded by the Taylor terms' magnitudes at `s = h` (they only grow with `s`).
+fn interval_speed_bound(
+    paths: &BasisPaths,
+    x: &State,
+    v: f64,
+    u0: f64,
+    h: f64,
+    basis_speed: f64,
+) -> f64 {
+    let w_bound = x[0].abs()
+        + x[1].abs() * h
+        + x[2].abs() * h * h / 2.0
+        + x[3].abs() * h.powi(3) / 6.0
+        + x[4].abs() * h.powi(4) / 24.0
+        + v.abs() * h.powi(5) / 120.0;
+    let w1_bound = x[1].abs()
+        + x[2].abs() * h
+        + x[3].abs() * h * h / 2.0
+        + x[4].abs() * h.powi(3) / 6.0
+        + v.abs() * h.powi(4) / 24.0;
+    let gap_bound = (paths.a.at(u0) - paths.b.at(u0)).norm() + 2.0 * basis_speed * h;
+    let weights = w_bound + (1.0 + w_bound);
+    (w1_bound * gap_bound + weights * basis_speed).max(1e-9)
+}
+
 /// A solved blend: the states, controls, objective and sampled path.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BlendSolution {
@@ -213,8 +238,15 @@ impl BlendProblem {
     }
 
     /// The smallest clearance of the continuous path to each sphere on each interval
-    /// `[u_k, u_k+1]`, checked at points no more than `spacing_m` apart along the path (a bound
-    /// on the path's speed over the interval sets the step in `u`).
+    /// `[u_k, u_k+1]`.
+    ///
+    /// Every point of the path is covered, not only a grid: clearance to a sphere is 1-Lipschitz
+    /// in position, so a point with clearance `c` certifies every point within arc length `c` of
+    /// it. The walk steps by `max(c, spacing_m)` of arc length, converted to `u` with a rigorous
+    /// bound on the path's speed over the interval, so where the path is farther than
+    /// `spacing_m` from every sphere it is certified outside, and nearer it is sampled at least
+    /// every `spacing_m`. (A minimum between samples can be missed by at most the sagitta of one
+    /// `spacing_m` step, which a 5 mm step keeps far below a micrometre.)
     pub fn dense_minima(
         &self,
         paths: &BasisPaths,
@@ -223,29 +255,25 @@ impl BlendProblem {
         spacing_m: f64,
     ) -> Vec<[f64; 2]> {
         let h = self.h();
-        let basis_speed = [paths.a, paths.b]
-            .iter()
-            .map(|p| (p.d1_m - p.d0_m).abs() + p.d0_m.max(p.d1_m) * p.arc.omega_rad)
-            .fold(0.0, f64::max);
+        let basis_speed = paths.speed_bound();
         (0..self.samples)
             .map(|k| {
-                let (u0, u1) = (self.u(k), self.u(k + 1));
-                // |d sigma / du| <= |w'| |sigma_A - sigma_B| + max(|sigma_A'|, |sigma_B'|); bound
-                // each term over the interval from its ends, with a factor of two to spare.
-                let gap = (paths.a.at(u0) - paths.b.at(u0))
-                    .norm()
-                    .max((paths.a.at(u1) - paths.b.at(u1)).norm());
-                let w1 = states[k][1].abs().max(states[k + 1][1].abs())
-                    + states[k][2].abs().max(states[k + 1][2].abs()) * h;
-                let length_bound = 2.0 * (w1 * gap + basis_speed) * h;
-                let steps = ((length_bound / spacing_m).ceil() as usize).clamp(1, 100_000);
+                let u0 = self.u(k);
+                let speed = interval_speed_bound(paths, &states[k], v[k], u0, h, basis_speed);
                 let mut minima = [f64::INFINITY; 2];
-                for j in 0..=steps {
-                    let s = h * j as f64 / steps as f64;
+                let mut s = 0.0;
+                loop {
                     let p = paths.blend(u0 + s, step(&states[k], v[k], s)[0]);
+                    let mut nearest = f64::INFINITY;
                     for (m, subject) in minima.iter_mut().zip(&self.subjects) {
-                        *m = m.min((p - subject.position_m).norm() - subject.d_min_m);
+                        let c = (p - subject.position_m).norm() - subject.d_min_m;
+                        *m = m.min(c);
+                        nearest = nearest.min(c);
                     }
+                    if s >= h {
+                        break;
+                    }
+                    s = (s + nearest.max(spacing_m) / speed).min(h);
                 }
                 minima
             })

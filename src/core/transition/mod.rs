@@ -8,4 +8,6 @@
 
 pub mod basis;
 pub mod blend;
+pub mod qp;
 pub mod solver;
+pub mod spline;

@@ -11,22 +11,19 @@
 //! where it dips into a sphere between samples, the radius at that interval's samples grows by
 //! the dip and the problem is solved again.
 
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
-
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out,
 };
+use crate::core::transition::qp::{BoxQp, Formulation};
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
 pub const DENSE_SPACING_M: f64 = 0.005;
-/// Margin added to every radius so solver tolerance never leaves a sample inside, metres.
-const RADIUS_MARGIN_M: f64 = 1e-6;
-/// Margin kept from each box bound in `w`, so the rolled-out states keep the bounds.
-const BOX_MARGIN: f64 = 1e-9;
+/// Growth of every sphere for the plan, metres. The exact sample-constrained optimum dips a few
+/// millimetres into a sphere between samples (2.7 mm seen at the defaults); planning 5 mm out
+/// usually keeps the continuous path outside with no repair, and stays inside the 1 cm by which
+/// DESIGN's reference optimum grows every sphere, so the plan is never worse than that reference.
+pub const PLAN_MARGIN_M: f64 = 0.005;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
 /// Most runs of biting samples whose sides are enumerated (2^12 = 4096 combinations).
@@ -74,99 +71,6 @@ fn lower_bound(boxes: &[(f64, f64)], h: f64) -> f64 {
         .iter()
         .map(|&(lo, hi)| (lo - 0.5).max(0.5 - hi).max(0.0).powi(2))
         .sum::<f64>()
-}
-
-/// The QP for one set of boxes: minimise J subject to the exact discretisation, the boxes and
-/// `|v_k| <= v_max`. Returns the first state and the controls.
-fn solve_qp(problem: &BlendProblem, boxes: &[(f64, f64)]) -> Option<(State, Vec<f64>)> {
-    let n = problem.samples;
-    let h = problem.h();
-    let nx = 5 * (n + 1);
-    let nv = nx + n;
-    let xi = |k: usize, j: usize| 5 * k + j;
-    let vi = |k: usize| nx + k;
-    // Objective: h sum (w^2 - w + 1/4 + lambda w4^2) = 1/2 z'Pz + q'z + const.
-    let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
-    let mut q = vec![0.0; nv];
-    for k in 0..=n {
-        pr.push(xi(k, 0));
-        pc.push(xi(k, 0));
-        pv.push(2.0 * h);
-        q[xi(k, 0)] = -h;
-        if problem.lambda > 0.0 {
-            pr.push(xi(k, 4));
-            pc.push(xi(k, 4));
-            pv.push(2.0 * h * problem.lambda);
-        }
-    }
-    let p = CscMatrix::new_from_triplets(nv, nv, pr, pc, pv);
-    // Constraints b - A z in K: equalities first, then inequalities.
-    let (mut ar, mut ac, mut av) = (Vec::new(), Vec::new(), Vec::new());
-    let mut b = Vec::new();
-    let mut row = 0;
-    let fact = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
-    for k in 0..n {
-        for m in 0..5 {
-            ar.push(row);
-            ac.push(xi(k + 1, m));
-            av.push(1.0);
-            for j in m..5 {
-                ar.push(row);
-                ac.push(xi(k, j));
-                av.push(-h.powi((j - m) as i32) / fact[j - m]);
-            }
-            ar.push(row);
-            ac.push(vi(k));
-            av.push(-h.powi((5 - m) as i32) / fact[5 - m]);
-            b.push(0.0);
-            row += 1;
-        }
-    }
-    let n_eq = row;
-    for (k, &(lo, hi)) in boxes.iter().enumerate() {
-        ar.push(row);
-        ac.push(xi(k, 0));
-        av.push(1.0);
-        b.push(hi - BOX_MARGIN);
-        row += 1;
-        ar.push(row);
-        ac.push(xi(k, 0));
-        av.push(-1.0);
-        b.push(-(lo + BOX_MARGIN));
-        row += 1;
-    }
-    for k in 0..n {
-        for sign in [1.0, -1.0] {
-            ar.push(row);
-            ac.push(vi(k));
-            av.push(sign);
-            b.push(problem.v_max);
-            row += 1;
-        }
-    }
-    let a = CscMatrix::new_from_triplets(row, nv, ar, ac, av);
-    let cones = [
-        SupportedConeT::ZeroConeT(n_eq),
-        SupportedConeT::NonnegativeConeT(row - n_eq),
-    ];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .ok()?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
-    solver.solve();
-    if !matches!(
-        solver.solution.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) {
-        return None;
-    }
-    let x = &solver.solution.x;
-    let x0 = [x[0], x[1], x[2], x[3], x[4]];
-    let v = (0..n)
-        .map(|k| x[vi(k)].clamp(-problem.v_max, problem.v_max))
-        .collect();
-    Some((x0, v))
 }
 
 /// Whether the forbidden intervals cover all of `[0, 1]` (no blend is safe at that sample).
@@ -268,6 +172,7 @@ fn describe_blocked(what: &str, blocked: &[(usize, usize)]) -> String {
 
 /// The best blend for the given radii, or why none exists.
 fn best_blend(
+    qp: &mut QpCache,
     problem: &BlendProblem,
     paths: &BasisPaths,
     radii: &[Vec<f64>; 2],
@@ -304,7 +209,7 @@ fn best_blend(
         if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
             break;
         }
-        if let Some((x0, v)) = solve_qp(problem, boxes) {
+        if let Some((x0, v)) = qp.solve(problem, boxes) {
             let j = objective(&roll_out(&x0, &v, h), h, problem.lambda);
             if best.as_ref().is_none_or(|(_, _, bj)| j < *bj) {
                 best = Some((x0, v, j));
@@ -344,35 +249,92 @@ fn finish(
 /// Solve `problem` (which must be valid): the optimal blend whose continuous path stays outside
 /// every sphere, or why none exists. Returns `w = 1/2` exactly when the average is safe.
 pub fn solve(problem: &BlendProblem) -> BlendOutcome {
-    let paths = problem.basis();
+    BlendWorkspace::default().solve(problem)
+}
+
+/// A blend solver that keeps its clarabel set-ups between problems with the same `N` and
+/// `lambda` (the console plans many transitions; only the right-hand side changes between them).
+#[derive(Default)]
+pub struct BlendWorkspace {
+    qps: QpCache,
+}
+
+impl BlendWorkspace {
+    /// As [`solve`], reusing this workspace's set-up where it fits.
+    pub fn solve(&mut self, problem: &BlendProblem) -> BlendOutcome {
+        let paths = problem.basis();
+        let n = problem.samples;
+        let average = vec![[0.5, 0.0, 0.0, 0.0, 0.0]; n + 1];
+        let zero = vec![0.0; n];
+        let dense = problem.dense_clearance(&paths, &average, &zero, DENSE_SPACING_M);
+        if dense.clearance_m >= 0.0 {
+            return BlendOutcome::Solved(finish(problem, &paths, average, zero, dense.clearance_m));
+        }
+        repair_loop(&mut self.qps, problem, &paths)
+    }
+}
+
+/// The QP set-ups, one per formulation, each for the last `(N, lambda)` it served.
+#[derive(Default)]
+struct QpCache {
+    spline: Option<BoxQp>,
+    chain: Option<BoxQp>,
+}
+
+impl QpCache {
+    fn get(&mut self, problem: &BlendProblem, formulation: Formulation) -> Option<&mut BoxQp> {
+        let slot = match formulation {
+            Formulation::Spline => &mut self.spline,
+            Formulation::Chain => &mut self.chain,
+        };
+        if !slot.as_ref().is_some_and(|qp| qp.serves(problem)) {
+            *slot = BoxQp::new(problem, formulation);
+        }
+        slot.as_mut()
+    }
+
+    /// Solve one box QP in the preferred formulation, falling back to the chain if that one
+    /// finds no solution (a stall, or boxes that really leave no room: the chain confirms it).
+    fn solve(&mut self, problem: &BlendProblem, boxes: &[(f64, f64)]) -> Option<(State, Vec<f64>)> {
+        let preferred = BoxQp::preferred(problem);
+        if let Some(found) = self
+            .get(problem, preferred)
+            .and_then(|qp| qp.solve(problem, boxes))
+        {
+            return Some(found);
+        }
+        if preferred == Formulation::Chain {
+            return None;
+        }
+        self.get(problem, Formulation::Chain)?.solve(problem, boxes)
+    }
+}
+
+/// Solve for the best blend, check the continuous path, and where it dips into a sphere between
+/// samples grow that sphere at the samples around the dip and solve again.
+fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> BlendOutcome {
     let n = problem.samples;
     let h = problem.h();
-    let average = vec![[0.5, 0.0, 0.0, 0.0, 0.0]; n + 1];
-    let zero = vec![0.0; n];
-    let dense = problem.dense_clearance(&paths, &average, &zero, DENSE_SPACING_M);
-    if dense.clearance_m >= 0.0 {
-        return BlendOutcome::Solved(finish(problem, &paths, average, zero, dense.clearance_m));
-    }
     let mut radii = problem
         .subjects
-        .map(|s| vec![s.d_min_m + RADIUS_MARGIN_M; n + 1]);
+        .map(|s| vec![s.d_min_m + PLAN_MARGIN_M; n + 1]);
     for _ in 0..MAX_REPAIRS {
-        let (x0, v, _) = match best_blend(problem, &paths, &radii) {
+        let (x0, v, _) = match best_blend(qp, problem, paths, &radii) {
             Ok(b) => b,
             Err(outcome) => return outcome,
         };
         let w = roll_out(&x0, &v, h);
-        let minima = problem.dense_minima(&paths, &w, &v, DENSE_SPACING_M);
+        let minima = problem.dense_minima(paths, &w, &v, DENSE_SPACING_M);
         let clearance = minima
             .iter()
             .flatten()
             .copied()
             .fold(f64::INFINITY, f64::min);
         if clearance >= 0.0 {
-            return BlendOutcome::Solved(finish(problem, &paths, w, v, clearance));
+            return BlendOutcome::Solved(finish(problem, paths, w, v, clearance));
         }
-        // Wherever the path dips into a sphere between samples k and k+1, grow that sphere at
-        // the samples around the interval by the dip (plus 1 mm) and solve again.
+        // Grow the sphere by the dip (plus 1 mm) at the samples around each interval where the
+        // path dips into it.
         for (k, m) in minima.iter().enumerate() {
             for (i, &c) in m.iter().enumerate() {
                 if c < 0.0 {
