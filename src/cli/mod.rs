@@ -37,7 +37,8 @@ pub struct Args {
 pub enum Command {
     /// Compose a canonical shot (or every shot, with --all) of a scene.
     Shot(ShotArgs),
-    /// Solve one blend problem (DESIGN section 5) and print the blend as JSON.
+    /// Solve one blend problem (--problem), or plan a timed shot-to-shot transition (--scene
+    /// --from --to), and print it as JSON.
     Transition(TransitionArgs),
 }
 
@@ -84,7 +85,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
     let library = load_shot_library(&shots_path)?;
     match args.command {
         Some(Command::Shot(shot_args)) => shot::run(&shot_args, &library, out),
-        Some(Command::Transition(t)) => transition::run(&t, out),
+        Some(Command::Transition(t)) => transition::run(&t, &library, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }
 }

@@ -42,14 +42,14 @@ pub enum OutputFormat {
     Table,
 }
 
-fn parse_shot_type(s: &str) -> Result<ShotType, String> {
+pub(super) fn parse_shot_type(s: &str) -> Result<ShotType, String> {
     ShotType::parse(s).ok_or_else(|| {
         let names: Vec<&str> = ShotType::ALL.iter().map(|t| t.as_str()).collect();
         format!("unknown shot type; expected one of {}", names.join(", "))
     })
 }
 
-fn parse_side(s: &str) -> Result<Side, String> {
+pub(super) fn parse_side(s: &str) -> Result<Side, String> {
     match s {
         "+1" | "1" => Ok(Side::Positive),
         "-1" => Ok(Side::Negative),
@@ -139,7 +139,7 @@ pub(super) fn run(
     Ok(())
 }
 
-fn vec_json(v: &Vec3) -> Value {
+pub(super) fn vec_json(v: &Vec3) -> Value {
     json!([v.x, v.y, v.z])
 }
 

@@ -7,6 +7,8 @@
 pub mod flight;
 pub mod geometry;
 pub mod model;
+pub mod plan;
 pub mod projection;
 pub mod shots;
+pub mod timing;
 pub mod transition;

@@ -9,3 +9,6 @@
 
 pub mod flatness;
 pub mod profile;
+
+pub use flatness::{Effort, FlatOutput, GRAVITY_M_S2, effort};
+pub use profile::{FlightSample, Limit, VehicleProfile, limit_usage};

@@ -18,7 +18,7 @@
 
 use crate::core::geometry::{LineOfAction, Side, Vec3, horizontal_unit};
 use crate::core::projection::{CameraBasis, Projector};
-use crate::core::shots::place::{Sphere, min_clearance_m, place_camera};
+use crate::core::shots::place::{SAFETY_MARGIN_M, Sphere, min_clearance_m, place_camera};
 
 /// The fixed part of an over-the-shoulder problem.
 #[derive(Clone, Copy, Debug)]
@@ -135,7 +135,7 @@ impl TwoPointProblem<'_> {
                 why = Rejection::WrongSide;
                 continue;
             }
-            if min_clearance_m(&c, self.spheres) < 0.0 {
+            if min_clearance_m(&c, self.spheres) < SAFETY_MARGIN_M {
                 why = Rejection::Unsafe;
                 continue;
             }

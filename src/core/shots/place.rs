@@ -11,9 +11,11 @@
 use crate::core::geometry::Vec3;
 use crate::core::projection::{CameraBasis, offset_from_camera};
 
-/// How far outside a safety sphere a pushed-back camera is put, metres: the boundary plus this,
-/// so rounding can never leave it a hair inside.
-pub const SAFETY_MARGIN_M: f64 = 1e-6;
+/// How far outside a safety sphere a pushed-back (or over-the-shoulder) camera is put, metres:
+/// the boundary plus this, so rounding can never leave it a hair inside, and a transition that
+/// starts or ends there has room to plan (its continuous-path check is exact to nanometres, and
+/// a camera on the surface itself leaves none).
+pub const SAFETY_MARGIN_M: f64 = 1e-3;
 
 /// A safety sphere: centre and radius, metres.
 #[derive(Clone, Copy, Debug, PartialEq)]

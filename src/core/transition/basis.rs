@@ -62,6 +62,25 @@ impl Arc {
         let (s, c) = (u * self.omega_rad).sin_cos();
         self.a * c + self.t * s
     }
+
+    /// The arc and its first five derivatives in `u`: `v^(n) = Omega^n (a cos^(n) + t sin^(n))`.
+    pub fn derivatives(&self, u: f64) -> [Vec3; 6] {
+        let (s, c) = (u * self.omega_rad).sin_cos();
+        let mut out = [Vec3::zeros(); 6];
+        let mut scale = 1.0;
+        for (n, d) in out.iter_mut().enumerate() {
+            // The n-th derivatives of (cos, sin) cycle through (c, s), (-s, c), (-c, -s), (s, -c).
+            let (dc, ds) = match n % 4 {
+                0 => (c, s),
+                1 => (-s, c),
+                2 => (-c, -s),
+                _ => (s, -c),
+            };
+            *d = (self.a * dc + self.t * ds) * scale;
+            scale *= self.omega_rad;
+        }
+        out
+    }
 }
 
 /// The basis path around one subject.
@@ -76,6 +95,20 @@ pub struct BasisPath {
 impl BasisPath {
     pub fn at(&self, u: f64) -> Vec3 {
         self.centre_m + self.arc.at(u) * ((1.0 - u) * self.d0_m + u * self.d1_m)
+    }
+
+    /// `sigma_i` and its first five derivatives in `u` (metres per unit `u`^n): with `d` linear,
+    /// `sigma^(n) = d v^(n) + n d' v^(n-1)`.
+    pub fn derivatives(&self, u: f64) -> [Vec3; 6] {
+        let v = self.arc.derivatives(u);
+        let d = (1.0 - u) * self.d0_m + u * self.d1_m;
+        let d1 = self.d1_m - self.d0_m;
+        let mut out = [Vec3::zeros(); 6];
+        out[0] = self.centre_m + v[0] * d;
+        for n in 1..6 {
+            out[n] = v[n] * d + v[n - 1] * (n as f64 * d1);
+        }
+        out
     }
 }
 
@@ -120,6 +153,24 @@ impl BasisPaths {
     pub fn blend(&self, u: f64, w: f64) -> Vec3 {
         self.a.at(u) * w + self.b.at(u) * (1.0 - w)
     }
+
+    /// The blended path and its first five derivatives in `u`, given `w` and its first five
+    /// derivatives at `u`. By Leibniz,
+    /// `sigma^(n) = sigma_B^(n) + sum_j C(n, j) w^(j) (sigma_A^(n-j) - sigma_B^(n-j))`.
+    pub fn blend_derivatives(&self, u: f64, w: &[f64; 6]) -> [Vec3; 6] {
+        let (a, b) = (self.a.derivatives(u), self.b.derivatives(u));
+        let mut out = [Vec3::zeros(); 6];
+        for (n, o) in out.iter_mut().enumerate() {
+            let mut acc = b[n];
+            let mut binomial = 1.0;
+            for j in 0..=n {
+                acc += (a[n - j] - b[n - j]) * (binomial * w[j]);
+                binomial = binomial * (n - j) as f64 / (j + 1) as f64;
+            }
+            *o = acc;
+        }
+        out
+    }
 }
 
 #[cfg(test)]
@@ -135,6 +186,40 @@ mod tests {
             assert!((p.at(0.0) - c0).norm() < 1e-12 && (p.at(1.0) - c1).norm() < 1e-12);
             let mid = (p.at(0.5) - p.centre_m).norm();
             assert!((mid - 0.5 * (p.d0_m + p.d1_m)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let (pa, pb) = (Vec3::new(0.0, 0.0, 1.6), Vec3::new(3.0, 1.0, 1.6));
+        let (c0, c1) = (Vec3::new(-1.0, 4.0, 2.0), Vec3::new(5.0, -3.0, 1.0));
+        let paths = BasisPaths::new(&pa, &pb, &c0, &c1, Side::Positive);
+        // A smooth made-up blend w(u) = 0.3 + 0.2 sin(2u) and its derivatives.
+        let w = |u: f64| {
+            let mut out = [0.0; 6];
+            for (n, o) in out.iter_mut().enumerate() {
+                let phase = (2.0 * u + n as f64 * std::f64::consts::FRAC_PI_2).sin();
+                *o = 0.2 * 2f64.powi(n as i32) * phase + if n == 0 { 0.3 } else { 0.0 };
+            }
+            out
+        };
+        let eps = 1e-5;
+        for u in [0.1, 0.45, 0.8] {
+            let here = paths.blend_derivatives(u, &w(u));
+            assert!((here[0] - paths.blend(u, w(u)[0])).norm() < 1e-12);
+            let (up, down) = (
+                paths.blend_derivatives(u + eps, &w(u + eps)),
+                paths.blend_derivatives(u - eps, &w(u - eps)),
+            );
+            for n in 0..5 {
+                let numeric = (up[n] - down[n]) / (2.0 * eps);
+                let scale = 1.0 + here[n + 1].norm();
+                assert!(
+                    (numeric - here[n + 1]).norm() < 1e-5 * scale,
+                    "u {u} n {n}: {numeric:?} vs {:?}",
+                    here[n + 1]
+                );
+            }
         }
     }
 

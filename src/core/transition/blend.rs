@@ -230,6 +230,15 @@ pub struct DenseClearance {
 }
 
 impl BlendProblem {
+    /// `w` and its first five derivatives at `u`: the exact step from the sample below `u` (the
+    /// fifth derivative is that interval's control).
+    pub fn w_derivatives_at(&self, states: &[State], v: &[f64], u: f64) -> [f64; 6] {
+        let h = self.h();
+        let k = ((u / h).floor().max(0.0) as usize).min(self.samples - 1);
+        let x = step(&states[k], v[k], u - k as f64 * h);
+        [x[0], x[1], x[2], x[3], x[4], v[k]]
+    }
+
     /// `w` between samples: the exact step from the sample below `u`.
     pub fn w_at(&self, states: &[State], v: &[f64], u: f64) -> f64 {
         let h = self.h();

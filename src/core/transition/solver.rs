@@ -19,10 +19,11 @@ use crate::core::transition::qp::{BoxQp, Formulation};
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
 pub const DENSE_SPACING_M: f64 = 0.005;
-/// Growth of every sphere for the plan, metres. The exact sample-constrained optimum dips a few
-/// millimetres into a sphere between samples (2.7 mm seen at the defaults); planning 5 mm out
-/// usually keeps the continuous path outside with no repair, and stays inside the 1 cm by which
-/// DESIGN's reference optimum grows every sphere, so the plan is never worse than that reference.
+/// Growth of every sphere for the plan, metres (less where a camera end stands closer to a
+/// sphere than twice this). The exact sample-constrained optimum dips a few millimetres into a
+/// sphere between samples (2.7 mm seen at the defaults); planning 5 mm out usually keeps the
+/// continuous path outside with no repair, and stays inside the 1 cm by which DESIGN's reference
+/// optimum grows every sphere, so the plan is never worse than that reference.
 pub const PLAN_MARGIN_M: f64 = 0.005;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
@@ -315,10 +316,27 @@ impl QpCache {
 fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> BlendOutcome {
     let n = problem.samples;
     let h = problem.h();
-    let mut radii = problem
-        .subjects
-        .map(|s| vec![s.d_min_m + PLAN_MARGIN_M; n + 1]);
+    // The most each sphere may grow at each sample: half the clearance the farther basis path
+    // has there (at the ends, half the camera's own clearance), so a shot that stands right at a
+    // sphere, like an over-the-shoulder external, stays feasible.
+    let room_at = |i: usize| -> Vec<f64> {
+        let s = &problem.subjects[i];
+        (0..=n)
+            .map(|k| {
+                let u = problem.u(k);
+                let farther = (paths.a.at(u) - s.position_m)
+                    .norm()
+                    .max((paths.b.at(u) - s.position_m).norm());
+                0.5 * (farther - s.d_min_m).max(0.0)
+            })
+            .collect()
+    };
+    let room = [room_at(0), room_at(1)];
+    let radius =
+        |i: usize, k: usize, growth: f64| problem.subjects[i].d_min_m + growth.min(room[i][k]);
+    let mut growth = [vec![PLAN_MARGIN_M; n + 1], vec![PLAN_MARGIN_M; n + 1]];
     for _ in 0..MAX_REPAIRS {
+        let radii = [0, 1].map(|i| (0..=n).map(|k| radius(i, k, growth[i][k])).collect());
         let (x0, v, _) = match best_blend(qp, problem, paths, &radii) {
             Ok(b) => b,
             Err(outcome) => return outcome,
@@ -333,13 +351,13 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
         if clearance >= 0.0 {
             return BlendOutcome::Solved(finish(problem, paths, w, v, clearance));
         }
-        // Grow the sphere by the dip (plus 1 mm) at the samples around each interval where the
-        // path dips into it.
+        // Grow the sphere by the dip (plus half a millimetre) at the samples around each
+        // interval where the path dips into it.
         for (k, m) in minima.iter().enumerate() {
             for (i, &c) in m.iter().enumerate() {
                 if c < 0.0 {
-                    for r in &mut radii[i][k.saturating_sub(1)..=(k + 2).min(n)] {
-                        *r += -c + 1e-3;
+                    for g in &mut growth[i][k.saturating_sub(1)..=(k + 2).min(n)] {
+                        *g += -c + 5e-4;
                     }
                 }
             }

@@ -1,0 +1,154 @@
+//! A camera move (the solved blend with its look-at and field-of-view ends) and its samples in
+//! time: the look-from path is `sigma(e(t / T))`, and look-at and field of view are interpolated
+//! linearly and eased with the same `e` (DESIGN section 5).
+//!
+//! Everything that does not depend on the duration `T` is computed once per instant as a
+//! [`MoveGeometry`] (the path's derivatives in `u` and the easing's in `tau = t / T`); a sample at
+//! any `T` then follows from the chain rule with no further trigonometry, which is what makes
+//! the duration search cheap.
+
+use crate::core::flight::{FlatOutput, FlightSample};
+use crate::core::geometry::Vec3;
+use crate::core::timing::easing::smoothstep9;
+use crate::core::transition::basis::BasisPaths;
+use crate::core::transition::blend::{BlendProblem, State};
+
+/// The untimed geometry of one transition.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CameraMove {
+    pub problem: BlendProblem,
+    pub paths: BasisPaths,
+    pub w: Vec<State>,
+    pub v: Vec<f64>,
+    /// Look-at at the start and at the end.
+    pub look_at_m: [Vec3; 2],
+    /// Horizontal field of view at the start and at the end.
+    pub fov_rad: [f64; 2],
+}
+
+/// One instant of a move, independent of its duration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MoveGeometry {
+    /// `t / T`.
+    pub tau: f64,
+    /// `e(tau)` and its first three derivatives in `tau`.
+    pub ease: [f64; 4],
+    /// `sigma(u)` and its first three derivatives in `u`, at `u = e(tau)`.
+    pub sigma_m: [Vec3; 4],
+    pub look_at_m: Vec3,
+    /// `look_at(end) - look_at(start)`.
+    pub look_at_delta_m: Vec3,
+    pub fov_rad: f64,
+}
+
+/// One sample of a timed camera trajectory: what the vehicle link streams and the console
+/// previews.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrajectorySample {
+    pub t_s: f64,
+    pub look_from_m: Vec3,
+    pub velocity_m_s: Vec3,
+    pub acceleration_m_s2: Vec3,
+    pub jerk_m_s3: Vec3,
+    pub look_at_m: Vec3,
+    /// Heading of the view direction, counter-clockwise from east (the vehicle's yaw: the
+    /// gimbal only pitches).
+    pub yaw_rad: f64,
+    pub yaw_rate_rad_s: f64,
+    /// The gimbal's commanded world pitch; negative looks down. The view direction's pitch,
+    /// except where that passes the gimbal's stop by a hair and the gimbal holds at the stop
+    /// (see `duration::GIMBAL_SATURATION_MAX_RAD`).
+    pub gimbal_pitch_rad: f64,
+    pub gimbal_rate_rad_s: f64,
+    /// The view direction's world pitch (what the frame would need).
+    pub view_pitch_rad: f64,
+    pub fov_rad: f64,
+}
+
+impl CameraMove {
+    /// The move's geometry at `tau = t / T` in `[0, 1]`.
+    pub fn geometry(&self, tau: f64) -> MoveGeometry {
+        let e = smoothstep9(tau);
+        let u = e[0].clamp(0.0, 1.0);
+        let w = self.problem.w_derivatives_at(&self.w, &self.v, u);
+        let sigma = self.paths.blend_derivatives(u, &w);
+        let delta = self.look_at_m[1] - self.look_at_m[0];
+        MoveGeometry {
+            tau,
+            ease: [e[0], e[1], e[2], e[3]],
+            sigma_m: [sigma[0], sigma[1], sigma[2], sigma[3]],
+            look_at_m: self.look_at_m[0] + delta * u,
+            look_at_delta_m: delta,
+            fov_rad: self.fov_rad[0] + (self.fov_rad[1] - self.fov_rad[0]) * u,
+        }
+    }
+}
+
+impl MoveGeometry {
+    /// The sample at this instant of a move that lasts `duration_s` (> 0; a move of zero
+    /// duration is at rest).
+    pub fn at_duration(&self, duration_s: f64) -> TrajectorySample {
+        let [_, e1, e2, e3] = self.ease;
+        let [p, s1, s2, s3] = self.sigma_m;
+        let (du, ddu, dddu) = if duration_s > 0.0 {
+            (
+                e1 / duration_s,
+                e2 / duration_s.powi(2),
+                e3 / duration_s.powi(3),
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let velocity = s1 * du;
+        let acceleration = s2 * (du * du) + s1 * ddu;
+        let jerk = s3 * du.powi(3) + s2 * (3.0 * du * ddu) + s1 * dddu;
+        let look_at_rate = self.look_at_delta_m * du;
+        let view = self.look_at_m - p;
+        let view_rate = look_at_rate - velocity;
+        let horizontal_sq = view.x * view.x + view.y * view.y;
+        let horizontal = horizontal_sq.sqrt();
+        let yaw_rate = if horizontal_sq > 0.0 {
+            (view.x * view_rate.y - view.y * view_rate.x) / horizontal_sq
+        } else {
+            0.0
+        };
+        let norm_sq = horizontal_sq + view.z * view.z;
+        let gimbal_rate = if horizontal > 0.0 {
+            let horizontal_rate = (view.x * view_rate.x + view.y * view_rate.y) / horizontal;
+            (horizontal * view_rate.z - view.z * horizontal_rate) / norm_sq
+        } else {
+            0.0
+        };
+        TrajectorySample {
+            t_s: self.tau * duration_s,
+            look_from_m: p,
+            velocity_m_s: velocity,
+            acceleration_m_s2: acceleration,
+            jerk_m_s3: jerk,
+            look_at_m: self.look_at_m,
+            yaw_rad: view.y.atan2(view.x),
+            yaw_rate_rad_s: yaw_rate,
+            gimbal_pitch_rad: view.z.atan2(horizontal),
+            gimbal_rate_rad_s: gimbal_rate,
+            view_pitch_rad: view.z.atan2(horizontal),
+            fov_rad: self.fov_rad,
+        }
+    }
+}
+
+impl TrajectorySample {
+    /// The sample as the vehicle-limit check sees it.
+    pub fn flight(&self) -> FlightSample {
+        FlightSample {
+            position_m: self.look_from_m,
+            flat: FlatOutput {
+                velocity_m_s: self.velocity_m_s,
+                acceleration_m_s2: self.acceleration_m_s2,
+                jerk_m_s3: self.jerk_m_s3,
+            },
+            yaw_rate_rad_s: self.yaw_rate_rad_s,
+            gimbal_pitch_rad: self.gimbal_pitch_rad,
+            gimbal_rate_rad_s: self.gimbal_rate_rad_s,
+        }
+    }
+}
