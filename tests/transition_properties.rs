@@ -42,7 +42,7 @@
 //! - an infeasible outcome although a comparison plan keeps 1 cm clear all along (536dbbc: the QP
 //!   of the only side stopped at clarabel's iteration limit; 7afeb63: 2 in 25,000 problems);
 //! - a plan worse than a comparison plan by more than 0.1% (536dbbc: the QP of the best side
-//!   stopped at the iteration limit, about 8% of blocked averages, up to 800 times worse; none
+//!   stopped at the iteration limit, about 8% of blocked averages, up to 6,500 times worse; none
 //!   since 936e5dc);
 //! - a continuous path that dips less than 1 um into a sphere between the solver's check points
 //!   (536dbbc: once, 1.6 nm, at N = 200; none since). Deeper dips always fail the run.
