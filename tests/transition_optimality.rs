@@ -290,7 +290,7 @@ fn random_problems_with_a_blocked_average_are_no_worse_than_the_sqp() {
 }
 
 #[test]
-#[ignore = "about 3 minutes: cargo test --test transition_optimality -- --ignored"]
+#[ignore = "about 30 s: cargo test --test transition_optimality -- --ignored"]
 fn many_random_problems_are_no_worse_than_the_sqp() {
     compare_on_random_problems(3000, false, None);
 }
