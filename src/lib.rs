@@ -4,15 +4,14 @@
 //!
 //! | module | owns | may use |
 //! |---|---|---|
-//! | [`core`] | models, geometry, the normative projection, canonical shot composition, the transition blend problem and its solver — pure: no I/O, no clock, no UI | nalgebra, clarabel, serde derives |
-//! | [`files`] | reading scene, blend-problem and shot-library files (TOML or JSON), turning every problem into one message naming the file, field and line | `core` |
+//! | [`core`] | models, geometry, the normative projection, canonical shot composition, the transition blend problem and its solver, flight limits (differential flatness, vehicle profiles), timing (easing, duration search, timed trajectories) and whole shot-to-shot plans — pure: no I/O, no clock, no UI | nalgebra, clarabel, serde derives |
+//! | [`files`] | reading scene, blend-problem, shot-library and vehicle-profile files (TOML or JSON), turning every problem into one message naming the file, field and line | `core` |
 //! | [`cli`] | the `cinepilot` subcommands and their output formats (DESIGN section 7) | `core`, `files` |
 //!
 //! Dependencies point one way: `core` uses nothing else in the crate; adapters (`files`) use
 //! `core`; `cli` drives both. `main.rs` only parses arguments and is the one place errors become
-//! exit codes. Later subsystems (timing and dynamics, tracking, vehicle link, simulator, console)
-//! join the same map: dynamics inside `core`, each I/O subsystem as an adapter
-//! around it, the UI reading snapshots and sending commands.
+//! exit codes. Later subsystems (tracking, vehicle link, simulator, console) join the same map:
+//! each I/O subsystem as an adapter around `core`, the UI reading snapshots and sending commands.
 
 pub mod cli;
 pub mod core;

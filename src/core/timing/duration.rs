@@ -1,6 +1,7 @@
 //! The duration of a move: the shortest `T` at which every sample keeps every time-dependent
-//! vehicle and cinematic limit, found to 0.5% by bisection, then stretched by the director's
-//! pace factor; and the move sampled at a fixed rate.
+//! vehicle and cinematic limit (exactly where a limit with a power law in `T` binds, else to
+//! 0.5% by bisection), then stretched by the director's pace factor; and the move sampled at a
+//! fixed rate.
 //!
 //! Every time-dependent limit (speeds, acceleration, tilt, thrust, body, yaw and gimbal rates)
 //! only grows as `T` shrinks, since the derivatives scale as `T^-1`, `T^-2` and `T^-3`, so
@@ -132,6 +133,13 @@ fn path_limits(
     Ok(())
 }
 
+/// Whether every time-dependent limit is kept (the others are checked by `path_limits`).
+fn keeps_scaled(peak_usage: &[(Limit, f64)]) -> bool {
+    peak_usage
+        .iter()
+        .all(|(l, u)| *u <= 1.0 || !l.scales_with_time())
+}
+
 /// The move's samples, as commanded for `profile`, at `rate_hz` over `duration_s`.
 pub fn sample(
     mv: &CameraMove,
@@ -158,8 +166,29 @@ fn saturation(samples: &[TrajectorySample]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The power of `1 / T` a limit's usage scales with exactly, where it does: speeds and the yaw
+/// and gimbal rates are first derivatives, the acceleration a second. (Tilt, thrust and body
+/// rate mix in gravity and drag, so they only grow monotonically.)
+fn exact_power(limit: Limit) -> Option<i32> {
+    match limit {
+        Limit::HorizontalSpeed
+        | Limit::ClimbRate
+        | Limit::DescentRate
+        | Limit::YawRate
+        | Limit::GimbalRate
+        | Limit::CinematicYawRate
+        | Limit::CinematicGimbalRate => Some(1),
+        Limit::Acceleration => Some(2),
+        _ => None,
+    }
+}
+
 /// The shortest duration (to `DURATION_PRECISION`) at which `points` keep every time-dependent
 /// limit, and the limit that binds there; `None` when the move does not move at all.
+///
+/// The limits with exact power laws give a lower bound at once: at `T = 1` a limit used `x`
+/// times over with power `p` needs `T >= x^(1/p)`. Where that bound is itself feasible it is the
+/// answer; otherwise tilt, thrust or body rate bind, and bisection runs from it.
 fn shortest(
     points: &[MoveGeometry],
     profile: &VehicleProfile,
@@ -168,18 +197,34 @@ fn shortest(
     if feasible(SHORTEST_DURATION_S) {
         return Ok(None);
     }
-    let mut hi = 1.0;
+    let mut bound = (SHORTEST_DURATION_S, None);
+    for g in points {
+        let s = commanded(g.at_duration(1.0), profile);
+        for (limit, usage) in limit_usage(&s.flight(), profile) {
+            if let Some(power) = exact_power(limit) {
+                let needed = usage.powf(1.0 / power as f64);
+                if needed > bound.0 {
+                    bound = (needed, Some(limit));
+                }
+            }
+        }
+    }
+    if let (t, Some(limit)) = bound {
+        // A hair over, so rounding cannot read the binding limit's exact 1 as above it.
+        let t = t * (1.0 + 1e-12);
+        if feasible(t) {
+            return Ok(Some((t, limit)));
+        }
+    }
+    let mut lo = bound.0;
+    let mut hi = 2.0 * lo;
     while !feasible(hi) {
+        lo = hi;
         hi *= 2.0;
         if hi > LONGEST_DURATION_S {
             let (limit, _) = worst_scaled(points, LONGEST_DURATION_S, profile);
             return Err(TimingError::TooSlow { limit });
         }
-    }
-    let mut lo = hi / 2.0;
-    while lo > SHORTEST_DURATION_S && feasible(lo) {
-        hi = lo;
-        lo /= 2.0;
     }
     while hi / lo > 1.0 + DURATION_PRECISION {
         let mid = (lo * hi).sqrt();
@@ -225,16 +270,25 @@ pub fn time_move(
             samples,
         });
     };
-    // The output samples fall between the search points: stretch until they keep every limit.
+    // The output samples fall between the search points: stretch until they keep every limit,
+    // both at the shortest duration itself (so it does not depend on the pace) and at the
+    // paced one.
     loop {
+        let fastest = sample(mv, shortest_s, rate_hz, profile);
+        path_limits(&fastest, shortest_s, profile)?;
+        if !keeps_scaled(&peaks(&fastest, profile)) && shortest_s < LONGEST_DURATION_S {
+            shortest_s *= 1.0 + DURATION_PRECISION;
+            continue;
+        }
         let duration_s = shortest_s * profile.pace_factor;
-        let samples = sample(mv, duration_s, rate_hz, profile);
+        let samples = if profile.pace_factor == 1.0 {
+            fastest
+        } else {
+            sample(mv, duration_s, rate_hz, profile)
+        };
         path_limits(&samples, duration_s, profile)?;
         let peak_usage = peaks(&samples, profile);
-        let kept = peak_usage
-            .iter()
-            .all(|(l, u)| *u <= 1.0 || !l.scales_with_time());
-        if kept || duration_s > LONGEST_DURATION_S {
+        if keeps_scaled(&peak_usage) || duration_s > LONGEST_DURATION_S {
             return Ok(TimedTrajectory {
                 timing: Timing {
                     shortest_duration_s: shortest_s,

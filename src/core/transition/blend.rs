@@ -263,20 +263,37 @@ impl BlendProblem {
         v: &[f64],
         spacing_m: f64,
     ) -> Vec<[f64; 2]> {
+        self.dense_minima_at(paths, states, v, spacing_m)
+            .iter()
+            .map(|m| m.map(|(c, _)| c))
+            .collect()
+    }
+
+    /// As [`Self::dense_minima`], with the offset `s` in `[0, h]` into each interval where each
+    /// minimum was found.
+    pub fn dense_minima_at(
+        &self,
+        paths: &BasisPaths,
+        states: &[State],
+        v: &[f64],
+        spacing_m: f64,
+    ) -> Vec<[(f64, f64); 2]> {
         let h = self.h();
         let basis_speed = paths.speed_bound();
         (0..self.samples)
             .map(|k| {
                 let u0 = self.u(k);
                 let speed = interval_speed_bound(paths, &states[k], v[k], u0, h, basis_speed);
-                let mut minima = [f64::INFINITY; 2];
+                let mut minima = [(f64::INFINITY, 0.0); 2];
                 let mut s = 0.0;
                 loop {
                     let p = paths.blend(u0 + s, step(&states[k], v[k], s)[0]);
                     let mut nearest = f64::INFINITY;
                     for (m, subject) in minima.iter_mut().zip(&self.subjects) {
                         let c = (p - subject.position_m).norm() - subject.d_min_m;
-                        *m = m.min(c);
+                        if c < m.0 {
+                            *m = (c, s);
+                        }
                         nearest = nearest.min(c);
                     }
                     if s >= h {

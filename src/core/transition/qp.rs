@@ -21,7 +21,7 @@ use crate::core::transition::blend::{BlendProblem, State};
 use crate::core::transition::spline::Cardinal;
 
 /// Margin kept from each box bound in `w`, so the rolled-out states keep the bounds.
-const BOX_MARGIN: f64 = 1e-9;
+const BOX_MARGIN: f64 = 1e-6;
 
 /// Upper-triangle triplets of `P`, accumulated in a band of width 5 (coefficients more than four
 /// apart never meet in one sample).
@@ -62,14 +62,46 @@ impl BandHessian {
     }
 }
 
+/// A constraint between samples: `lo <= w(u_k + s) <= hi` on interval `k`, offset `s` in
+/// `[0, h]` (where the continuous path dipped into a sphere).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExtraPoint {
+    pub interval: usize,
+    pub offset: f64,
+    pub lo: f64,
+    pub hi: f64,
+}
+
 /// Largest `N` solved in B-spline coefficients first (its conditioning degrades beyond).
 pub const SPLINE_MAX_SAMPLES: usize = 80;
 
 /// Which exact formulation a set-up solves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
+    /// B-spline coefficients, light solver settings: the fastest while `N` is moderate.
     Spline,
+    /// The chain in scaled states, light solver settings: the fastest for large `N`.
+    ScaledChain,
+    /// The chain in plain states with clarabel's default settings (iterative refinement on):
+    /// slower, and the one that has never stalled, but its default tolerances, measured on
+    /// states as large as `h^-4`, can stop a few percent short of the optimum; the last resort.
     Chain,
+}
+
+impl Formulation {
+    /// The formulations to try for `problem`, in order, until one answers: the fastest first,
+    /// the one that has never stalled last.
+    pub fn in_order(problem: &BlendProblem) -> &'static [Formulation] {
+        if problem.samples <= SPLINE_MAX_SAMPLES {
+            &[
+                Formulation::Spline,
+                Formulation::ScaledChain,
+                Formulation::Chain,
+            ]
+        } else {
+            &[Formulation::ScaledChain, Formulation::Chain]
+        }
+    }
 }
 
 /// A clarabel solver set up for one `(N, lambda)` and formulation: the Hessian, the linear term
@@ -79,6 +111,7 @@ pub struct BoxQp {
     samples: usize,
     lambda: f64,
     formulation: Formulation,
+    extras: Vec<ExtraPoint>,
     cardinal: Cardinal,
     solver: DefaultSolver<f64>,
 }
@@ -108,17 +141,17 @@ impl Rows {
 }
 
 fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
-    // Presolve and zero-dropping off so `b` can be updated in place. For the spline, light
-    // static regularisation and no iterative refinement: clarabel's default regularisation
-    // (1e-8) perturbs its KKT systems enough to stall without refinement, and refinement would
-    // double the cost of each iteration. Nothing rests on the last digits: the caller rolls the
-    // answer out exactly and checks every constraint itself. The chain keeps the defaults.
+    // Presolve and zero-dropping off so `b` can be updated in place. For the light formulations,
+    // little static regularisation and no iterative refinement: clarabel's default
+    // regularisation (1e-8) perturbs these KKT systems enough to stall without refinement, and
+    // refinement doubles the cost of each iteration. Nothing rests on the last digits: the
+    // caller rolls the answer out exactly and checks every constraint itself.
     let mut builder = DefaultSettingsBuilder::default();
     builder
         .verbose(false)
         .presolve_enable(false)
         .input_sparse_dropzeros(false);
-    if formulation == Formulation::Spline {
+    if formulation != Formulation::Chain {
         builder
             .iterative_refinement_enable(false)
             .static_regularization_constant(1e-10);
@@ -127,7 +160,11 @@ fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
 }
 
 /// The spline QP: the variables are the `N + 5` B-spline coefficients.
-fn spline_data(problem: &BlendProblem, cardinal: &Cardinal) -> (CscMatrix<f64>, Vec<f64>, Rows) {
+fn spline_data(
+    problem: &BlendProblem,
+    cardinal: &Cardinal,
+    extras: &[ExtraPoint],
+) -> (CscMatrix<f64>, Vec<f64>, Rows) {
     let n = problem.samples;
     let h = problem.h();
     let size = n + 5;
@@ -157,6 +194,11 @@ fn spline_data(problem: &BlendProblem, cardinal: &Cardinal) -> (CscMatrix<f64>, 
         rows.push(weights(k, &value_row, 1.0));
         rows.push(weights(k, &value_row, -1.0));
     }
+    for e in extras {
+        let between = Cardinal::between_knots(e.offset / h);
+        rows.push(weights(e.interval, &between, 1.0));
+        rows.push(weights(e.interval, &between, -1.0));
+    }
     for k in 0..n {
         rows.push(weights(k, &cardinal.fifth, 1.0));
         rows.push(weights(k, &cardinal.fifth, -1.0));
@@ -164,37 +206,70 @@ fn spline_data(problem: &BlendProblem, cardinal: &Cardinal) -> (CscMatrix<f64>, 
     (hessian.into_csc(), q, rows)
 }
 
-/// The chain QP: the variables are the states `x_k` (5 each) then the controls `v_k`; the exact
-/// discretisation comes first as `5 N` equality rows.
-fn chain_data(problem: &BlendProblem) -> (CscMatrix<f64>, Vec<f64>, Rows) {
+/// Scale of state `j` (and of the control, `j = 5`) in the chain's variables: `h^j / j!` when
+/// scaled, 1 when plain.
+fn chain_scale(h: f64, j: usize, scaled: bool) -> f64 {
+    const FACTORIAL: [f64; 6] = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
+    if scaled {
+        h.powi(j as i32) / FACTORIAL[j]
+    } else {
+        1.0
+    }
+}
+
+/// The chain QP: the variables are the states (5 per sample) then the controls, the exact
+/// discretisation first as `5 N` equality rows, a diagonal Hessian. Scaled, the variables are
+/// `y_j = x_j h^j / j!` and `c = v h^5 / 120`, and the discretisation reads
+/// `y_{k+1,m} = sum_{j>=m} C(j, m) y_{k,j} + C(5, m) c_k`: binomial entries however small `h`
+/// is. Plain, the entries are `h^(j-m) / (j-m)!`.
+fn chain_data(
+    problem: &BlendProblem,
+    scaled: bool,
+    extras: &[ExtraPoint],
+) -> (CscMatrix<f64>, Vec<f64>, Rows) {
     let n = problem.samples;
     let h = problem.h();
     let nx = 5 * (n + 1);
     let xi = |k: usize, j: usize| 5 * k + j;
     let vi = |k: usize| nx + k;
+    let scale = |j: usize| chain_scale(h, j, scaled);
+    let fourth_weight = 2.0 * h * problem.lambda / scale(4).powi(2);
     let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
     let mut q = vec![0.0; nx + n];
     for k in 0..=n {
         pr.extend([xi(k, 0), xi(k, 4)]);
         pc.extend([xi(k, 0), xi(k, 4)]);
-        pv.extend([2.0 * h, 2.0 * h * problem.lambda]);
+        pv.extend([2.0 * h, fourth_weight]);
         q[xi(k, 0)] = -h;
     }
     let p = CscMatrix::new_from_triplets(nx + n, nx + n, pr, pc, pv);
-    let factorial = [1.0, 1.0, 2.0, 6.0, 24.0, 120.0];
-    let taylor = |order: usize| h.powi(order as i32) / factorial[order];
+    // x_{k+1,m} = sum_j h^(j-m)/(j-m)! x_{k,j}: in scaled variables each coefficient is
+    // multiplied by scale(j) / scale(m).
+    let coefficient = |j: usize, m: usize| chain_scale(h, j - m, true) * scale(m) / scale(j);
     let mut rows = Rows::default();
     for k in 0..n {
         for m in 0..5 {
             let mut entries = vec![(xi(k + 1, m), 1.0)];
-            entries.extend((m..5).map(|j| (xi(k, j), -taylor(j - m))));
-            entries.push((vi(k), -taylor(5 - m)));
+            entries.extend((m..5).map(|j| (xi(k, j), -coefficient(j, m))));
+            entries.push((vi(k), -coefficient(5, m)));
             rows.push(entries);
         }
     }
     for k in 0..=n {
         rows.push([(xi(k, 0), 1.0)]);
         rows.push([(xi(k, 0), -1.0)]);
+    }
+    for e in extras {
+        // w(u_k + s) = sum_j s^j / j! x_{k,j} + s^5 / 120 v_k, in the chain's variables.
+        let weight = |j: usize| chain_scale(e.offset, j, true) / scale(j);
+        let entries = |sign: f64| -> Vec<(usize, f64)> {
+            (0..5)
+                .map(|j| (xi(e.interval, j), sign * weight(j)))
+                .chain([(vi(e.interval), sign * weight(5))])
+                .collect()
+        };
+        rows.push(entries(1.0));
+        rows.push(entries(-1.0));
     }
     for k in 0..n {
         rows.push([(vi(k), 1.0)]);
@@ -203,16 +278,31 @@ fn chain_data(problem: &BlendProblem) -> (CscMatrix<f64>, Vec<f64>, Rows) {
     (p, q, rows)
 }
 
-/// The right-hand side for `boxes`, in the formulation's row order.
-fn rhs(problem: &BlendProblem, formulation: Formulation, boxes: &[(f64, f64)]) -> Vec<f64> {
+/// The right-hand side for `boxes` and `extras`, in the formulation's row order.
+fn rhs(
+    problem: &BlendProblem,
+    formulation: Formulation,
+    boxes: &[(f64, f64)],
+    extras: &[ExtraPoint],
+) -> Vec<f64> {
     let (equalities, v_bound) = match formulation {
         Formulation::Spline => (0, problem.v_max * problem.h().powi(5)),
-        Formulation::Chain => (5 * problem.samples, problem.v_max),
+        Formulation::ScaledChain | Formulation::Chain => (
+            5 * problem.samples,
+            problem.v_max * chain_scale(problem.h(), 5, formulation == Formulation::ScaledChain),
+        ),
     };
     std::iter::repeat_n(0.0, equalities)
         .chain(
             boxes
                 .iter()
+                .chain(
+                    extras
+                        .iter()
+                        .map(|e| (e.lo, e.hi))
+                        .collect::<Vec<_>>()
+                        .iter(),
+                )
                 .flat_map(|&(lo, hi)| [hi - BOX_MARGIN, -(lo + BOX_MARGIN)]),
         )
         .chain(std::iter::repeat_n(v_bound, 2 * problem.samples))
@@ -220,19 +310,30 @@ fn rhs(problem: &BlendProblem, formulation: Formulation, boxes: &[(f64, f64)]) -
 }
 
 impl BoxQp {
-    /// Set up the QP for `problem`'s `N` and `lambda` (its boxes are given to `solve`).
-    pub fn new(problem: &BlendProblem, formulation: Formulation) -> Option<Self> {
+    /// Set up the QP for `problem`'s `N` and `lambda` and the constraints `extras` between
+    /// samples (the boxes on the samples are given to `solve`).
+    pub fn new(
+        problem: &BlendProblem,
+        formulation: Formulation,
+        extras: &[ExtraPoint],
+    ) -> Option<Self> {
         let cardinal = Cardinal::new();
         let (p, q, rows) = match formulation {
-            Formulation::Spline => spline_data(problem, &cardinal),
-            Formulation::Chain => chain_data(problem),
+            Formulation::Spline => spline_data(problem, &cardinal, extras),
+            Formulation::ScaledChain => chain_data(problem, true, extras),
+            Formulation::Chain => chain_data(problem, false, extras),
         };
         let count = rows.count;
         let a = rows.into_csc(q.len());
-        let b = rhs(problem, formulation, &vec![(0.0, 1.0); problem.samples + 1]);
+        let b = rhs(
+            problem,
+            formulation,
+            &vec![(0.0, 1.0); problem.samples + 1],
+            extras,
+        );
         let cones = match formulation {
             Formulation::Spline => vec![SupportedConeT::NonnegativeConeT(count)],
-            Formulation::Chain => vec![
+            Formulation::ScaledChain | Formulation::Chain => vec![
                 SupportedConeT::ZeroConeT(5 * problem.samples),
                 SupportedConeT::NonnegativeConeT(count - 5 * problem.samples),
             ],
@@ -242,27 +343,21 @@ impl BoxQp {
             samples: problem.samples,
             lambda: problem.lambda,
             formulation,
+            extras: extras.to_vec(),
             cardinal,
             solver,
         })
-    }
-
-    /// The formulation to try first for `problem`.
-    pub fn preferred(problem: &BlendProblem) -> Formulation {
-        if problem.samples <= SPLINE_MAX_SAMPLES {
-            Formulation::Spline
-        } else {
-            Formulation::Chain
-        }
     }
 
     pub fn formulation(&self) -> Formulation {
         self.formulation
     }
 
-    /// Whether this set-up serves `problem` (same `N` and `lambda`).
-    pub fn serves(&self, problem: &BlendProblem) -> bool {
-        self.samples == problem.samples && self.lambda.to_bits() == problem.lambda.to_bits()
+    /// Whether this set-up serves `problem` with `extras` (same `N`, `lambda` and extras).
+    pub fn serves(&self, problem: &BlendProblem, extras: &[ExtraPoint]) -> bool {
+        self.samples == problem.samples
+            && self.lambda.to_bits() == problem.lambda.to_bits()
+            && self.extras == extras
     }
 
     /// Solve with a box `[lo_k, hi_k]` on every `w_k`. Returns the first state and the
@@ -273,9 +368,9 @@ impl BoxQp {
         problem: &BlendProblem,
         boxes: &[(f64, f64)],
     ) -> Option<(State, Vec<f64>)> {
-        debug_assert!(self.serves(problem));
+        debug_assert!(self.serves(problem, &self.extras));
         self.solver
-            .update_b(&rhs(problem, self.formulation, boxes))
+            .update_b(&rhs(problem, self.formulation, boxes, &self.extras))
             .ok()?;
         self.solver.solve();
         if !matches!(
@@ -295,10 +390,14 @@ impl BoxQp {
                     .map(|k| clamp(self.cardinal.control(z, k, h)))
                     .collect(),
             ),
-            Formulation::Chain => (
-                [z[0], z[1], z[2], z[3], z[4]],
-                (0..n).map(|k| clamp(z[5 * (n + 1) + k])).collect(),
-            ),
+            Formulation::ScaledChain | Formulation::Chain => {
+                let scale = |j| chain_scale(h, j, self.formulation == Formulation::ScaledChain);
+                let x0 = std::array::from_fn(|j| z[j] / scale(j));
+                let v = (0..n)
+                    .map(|k| clamp(z[5 * (n + 1) + k] / scale(5)))
+                    .collect();
+                (x0, v)
+            }
         })
     }
 }

@@ -13,9 +13,9 @@
 
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
-    BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out,
+    BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out, step,
 };
-use crate::core::transition::qp::{BoxQp, Formulation};
+use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation};
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
 pub const DENSE_SPACING_M: f64 = 0.005;
@@ -25,6 +25,10 @@ pub const DENSE_SPACING_M: f64 = 0.005;
 /// continuous path outside with no repair, and stays inside the 1 cm by which DESIGN's reference
 /// optimum grows every sphere, so the plan is never worse than that reference.
 pub const PLAN_MARGIN_M: f64 = 0.005;
+/// How far outside a sphere a repair holds the deepest point of a dip between samples, metres:
+/// enough for rounding, small enough not to cost objective (the sample margin already keeps most
+/// of the path 5 mm out).
+const REPAIR_MARGIN_M: f64 = 1e-4;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
 /// Most runs of biting samples whose sides are enumerated (2^12 = 4096 combinations).
@@ -177,6 +181,7 @@ fn best_blend(
     problem: &BlendProblem,
     paths: &BasisPaths,
     radii: &[Vec<f64>; 2],
+    extras: &[ExtraPoint],
 ) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
     let runs = runs(problem, paths, radii)?;
     let h = problem.h();
@@ -210,7 +215,7 @@ fn best_blend(
         if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
             break;
         }
-        if let Some((x0, v)) = qp.solve(problem, boxes) {
+        if let Some((x0, v)) = qp.solve(problem, boxes, extras) {
             let j = objective(&roll_out(&x0, &v, h), h, problem.lambda);
             if best.as_ref().is_none_or(|(_, _, bj)| j < *bj) {
                 best = Some((x0, v, j));
@@ -279,40 +284,112 @@ impl BlendWorkspace {
 #[derive(Default)]
 struct QpCache {
     spline: Option<BoxQp>,
+    scaled_chain: Option<BoxQp>,
     chain: Option<BoxQp>,
 }
 
 impl QpCache {
-    fn get(&mut self, problem: &BlendProblem, formulation: Formulation) -> Option<&mut BoxQp> {
+    fn get(
+        &mut self,
+        problem: &BlendProblem,
+        formulation: Formulation,
+        extras: &[ExtraPoint],
+    ) -> Option<&mut BoxQp> {
         let slot = match formulation {
             Formulation::Spline => &mut self.spline,
+            Formulation::ScaledChain => &mut self.scaled_chain,
             Formulation::Chain => &mut self.chain,
         };
-        if !slot.as_ref().is_some_and(|qp| qp.serves(problem)) {
-            *slot = BoxQp::new(problem, formulation);
+        if !slot.as_ref().is_some_and(|qp| qp.serves(problem, extras)) {
+            *slot = BoxQp::new(problem, formulation, extras);
         }
         slot.as_mut()
     }
 
-    /// Solve one box QP in the preferred formulation, falling back to the chain if that one
-    /// finds no solution (a stall, or boxes that really leave no room: the chain confirms it).
-    fn solve(&mut self, problem: &BlendProblem, boxes: &[(f64, f64)]) -> Option<(State, Vec<f64>)> {
-        let preferred = BoxQp::preferred(problem);
-        if let Some(found) = self
-            .get(problem, preferred)
-            .and_then(|qp| qp.solve(problem, boxes))
-        {
-            return Some(found);
-        }
-        if preferred == Formulation::Chain {
-            return None;
-        }
-        self.get(problem, Formulation::Chain)?.solve(problem, boxes)
+    /// Solve one box QP in the first formulation that answers with a roll-out that keeps every
+    /// box (a stall, or boxes that really leave no room, pass on to the next).
+    fn solve(
+        &mut self,
+        problem: &BlendProblem,
+        boxes: &[(f64, f64)],
+        extras: &[ExtraPoint],
+    ) -> Option<(State, Vec<f64>)> {
+        let keeps = |(x0, v): &(State, Vec<f64>)| keeps_boxes(problem, x0, v, boxes, extras);
+        Formulation::in_order(problem)
+            .iter()
+            .find_map(|&formulation| {
+                self.get(problem, formulation, extras)
+                    .and_then(|qp| qp.solve(problem, boxes))
+                    .filter(keeps)
+            })
     }
 }
 
-/// Solve for the best blend, check the continuous path, and where it dips into a sphere between
-/// samples grow that sphere at the samples around the dip and solve again.
+/// Whether the states rolled out from `x0` under `v` keep every box, on the samples and between
+/// them: the QP's answer is only as exact as its tolerances, and the roll-out amplifies an error
+/// in the controls by `h^-5`.
+fn keeps_boxes(
+    problem: &BlendProblem,
+    x0: &State,
+    v: &[f64],
+    boxes: &[(f64, f64)],
+    extras: &[ExtraPoint],
+) -> bool {
+    let states = roll_out(x0, v, problem.h());
+    let on_samples = states
+        .iter()
+        .zip(boxes)
+        .all(|(x, &(lo, hi))| lo <= x[0] && x[0] <= hi);
+    on_samples
+        && extras.iter().all(|e| {
+            let w = step(&states[e.interval], v[e.interval], e.offset)[0];
+            e.lo <= w && w <= e.hi
+        })
+}
+
+/// A constraint that keeps the path out of sphere `i` at offset `s` into interval `k`, grown by
+/// `margin_m` (less where the basis paths leave less room), on the side of the forbidden
+/// interval nearer the blend `w` that dipped in; `None` when no side is left.
+fn extra_point(
+    problem: &BlendProblem,
+    paths: &BasisPaths,
+    (k, s, i): (usize, f64, usize),
+    w: f64,
+    margin_m: f64,
+) -> Option<ExtraPoint> {
+    let u = problem.u(k) + s;
+    let (a, b) = (paths.a.at(u), paths.b.at(u));
+    let subject = &problem.subjects[i];
+    let farther = (a - subject.position_m)
+        .norm()
+        .max((b - subject.position_m).norm());
+    let room = 0.5 * (farther - subject.d_min_m).max(0.0);
+    let radius = subject.d_min_m + margin_m.min(room);
+    let (lo, hi) = forbidden_interval(&a, &b, &subject.position_m, radius)?;
+    let below = (lo > 0.0).then_some((0.0, lo));
+    let above = (hi < 1.0).then_some((hi, 1.0));
+    let (lo, hi) = match (below, above) {
+        (Some(b), Some(a)) => {
+            if w - b.1 < a.0 - w {
+                b
+            } else {
+                a
+            }
+        }
+        (Some(b), None) => b,
+        (None, Some(a)) => a,
+        (None, None) => return None,
+    };
+    Some(ExtraPoint {
+        interval: k,
+        offset: s,
+        lo,
+        hi,
+    })
+}
+
+/// Solve for the best blend and check the continuous path; where it dips into a sphere between
+/// samples, constrain the blend at the deepest point of the dip and solve again.
 fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> BlendOutcome {
     let n = problem.samples;
     let h = problem.h();
@@ -332,35 +409,50 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             .collect()
     };
     let room = [room_at(0), room_at(1)];
-    let radius =
-        |i: usize, k: usize, growth: f64| problem.subjects[i].d_min_m + growth.min(room[i][k]);
-    let mut growth = [vec![PLAN_MARGIN_M; n + 1], vec![PLAN_MARGIN_M; n + 1]];
+    let mut margin_m = PLAN_MARGIN_M;
+    let mut extras: Vec<ExtraPoint> = Vec::new();
     for _ in 0..MAX_REPAIRS {
-        let radii = [0, 1].map(|i| (0..=n).map(|k| radius(i, k, growth[i][k])).collect());
-        let (x0, v, _) = match best_blend(qp, problem, paths, &radii) {
+        let radii = [0, 1].map(|i| {
+            (0..=n)
+                .map(|k| problem.subjects[i].d_min_m + margin_m.min(room[i][k]))
+                .collect()
+        });
+        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &extras) {
             Ok(b) => b,
+            // The margin, or a side chosen for a repair, may be what blocks, not the spheres
+            // themselves: try without them before saying so.
+            Err(_) if margin_m > 0.0 || !extras.is_empty() => {
+                margin_m = 0.0;
+                extras.clear();
+                continue;
+            }
             Err(outcome) => return outcome,
         };
         let w = roll_out(&x0, &v, h);
-        let minima = problem.dense_minima(paths, &w, &v, DENSE_SPACING_M);
+        let minima = problem.dense_minima_at(paths, &w, &v, DENSE_SPACING_M);
         let clearance = minima
             .iter()
             .flatten()
-            .copied()
+            .map(|(c, _)| *c)
             .fold(f64::INFINITY, f64::min);
         if clearance >= 0.0 {
             return BlendOutcome::Solved(finish(problem, paths, w, v, clearance));
         }
-        // Grow the sphere by the dip (plus half a millimetre) at the samples around each
-        // interval where the path dips into it.
+        let mut added = false;
         for (k, m) in minima.iter().enumerate() {
-            for (i, &c) in m.iter().enumerate() {
+            for (i, &(c, s)) in m.iter().enumerate() {
                 if c < 0.0 {
-                    for g in &mut growth[i][k.saturating_sub(1)..=(k + 2).min(n)] {
-                        *g += -c + 5e-4;
+                    let w_dip = step(&w[k], v[k], s)[0];
+                    let hold_m = REPAIR_MARGIN_M.min(margin_m);
+                    if let Some(e) = extra_point(problem, paths, (k, s, i), w_dip, hold_m) {
+                        extras.push(e);
+                        added = true;
                     }
                 }
             }
+        }
+        if !added {
+            break;
         }
     }
     BlendOutcome::Infeasible {

@@ -75,6 +75,24 @@ impl Cardinal {
         x
     }
 
+    /// The weights of coefficients `c[k..k + 6]` in `w(u_k + sigma h)`, `sigma` in `[0, 1]`:
+    /// `M(5 - q + sigma)` for `q = 0..5`.
+    pub fn between_knots(sigma: f64) -> [f64; 6] {
+        std::array::from_fn(|q| {
+            let t = (5 - q) as f64 + sigma;
+            BINOM6
+                .iter()
+                .enumerate()
+                .map(|(i, c)| {
+                    let x = t - i as f64;
+                    let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                    if x > 0.0 { sign * c * x.powi(5) } else { 0.0 }
+                })
+                .sum::<f64>()
+                / 120.0
+        })
+    }
+
     /// The fifth derivative on `[u_k, u_k+1)` from the coefficients.
     pub fn control(&self, c: &[f64], k: usize, h: f64) -> f64 {
         let sum: f64 = (0..6).map(|q| self.fifth[q] * c[k + q]).sum();
@@ -124,6 +142,19 @@ mod tests {
                 let scale = 1.0 / h.powi(j as i32);
                 assert!((x[j] - direct[j]).abs() < 1e-9 * scale, "k {k} m {j}");
             }
+        }
+        // Between knots the weights give the exact step of the chain.
+        for (k, sigma) in [(0, 0.3), (5, 0.77), (11, 0.999)] {
+            let direct: f64 = Cardinal::between_knots(sigma)
+                .iter()
+                .zip(&c[k..k + 6])
+                .map(|(a, b)| a * b)
+                .sum();
+            let stepped = step(&states[k], v[k], sigma * h)[0];
+            assert!(
+                (direct - stepped).abs() < 1e-12,
+                "k {k}: {direct} vs {stepped}"
+            );
         }
         // And one step from the last state lands where the spline does.
         let end = step(&states[n - 1], v[n - 1], h);
