@@ -347,39 +347,56 @@ fn keeps_boxes(
         })
 }
 
-/// A constraint that keeps the path out of sphere `i` at offset `s` into interval `k`, grown by
-/// `margin_m` (less where the basis paths leave less room), on the side of the forbidden
-/// interval nearer the blend `w` that dipped in; `None` when no side is left.
+/// A constraint that keeps the path out of both spheres at offset `s` into interval `k`, each
+/// grown by `margin_m` (less where the basis paths leave less room): the gap between the
+/// spheres' forbidden intervals of `w` there that is nearest the blend `w` that dipped in;
+/// `None` when no gap is left.
 fn extra_point(
     problem: &BlendProblem,
     paths: &BasisPaths,
-    (k, s, i): (usize, f64, usize),
+    (k, s): (usize, f64),
     w: f64,
     margin_m: f64,
 ) -> Option<ExtraPoint> {
     let u = problem.u(k) + s;
     let (a, b) = (paths.a.at(u), paths.b.at(u));
-    let subject = &problem.subjects[i];
-    let farther = (a - subject.position_m)
-        .norm()
-        .max((b - subject.position_m).norm());
-    let room = 0.5 * (farther - subject.d_min_m).max(0.0);
-    let radius = subject.d_min_m + margin_m.min(room);
-    let (lo, hi) = forbidden_interval(&a, &b, &subject.position_m, radius)?;
-    let below = (lo > 0.0).then_some((0.0, lo));
-    let above = (hi < 1.0).then_some((hi, 1.0));
-    let (lo, hi) = match (below, above) {
-        (Some(b), Some(a)) => {
-            if w - b.1 < a.0 - w {
-                b
-            } else {
-                a
-            }
+    let mut forbidden: Vec<(f64, f64)> = problem
+        .subjects
+        .iter()
+        .filter_map(|subject| {
+            let farther = (a - subject.position_m)
+                .norm()
+                .max((b - subject.position_m).norm());
+            let room = 0.5 * (farther - subject.d_min_m).max(0.0);
+            forbidden_interval(
+                &a,
+                &b,
+                &subject.position_m,
+                subject.d_min_m + margin_m.min(room),
+            )
+        })
+        .collect();
+    forbidden.sort_by(|x, y| x.0.total_cmp(&y.0));
+    // The free segments of [0, 1], swept from 0.
+    let mut gaps = Vec::new();
+    let mut from = 0.0_f64;
+    for (lo, hi) in forbidden {
+        if lo > from {
+            gaps.push((from, lo.min(1.0)));
         }
-        (Some(b), None) => b,
-        (None, Some(a)) => a,
-        (None, None) => return None,
-    };
+        from = from.max(hi);
+        if from >= 1.0 {
+            break;
+        }
+    }
+    if from < 1.0 {
+        gaps.push((from, 1.0));
+    }
+    let distance = |&(lo, hi): &(f64, f64)| (lo - w).max(w - hi).max(0.0);
+    let (lo, hi) = gaps
+        .into_iter()
+        .filter(|(lo, hi)| lo <= hi)
+        .min_by(|x, y| distance(x).total_cmp(&distance(y)))?;
     Some(ExtraPoint {
         interval: k,
         offset: s,
@@ -411,6 +428,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
     let room = [room_at(0), room_at(1)];
     let mut margin_m = PLAN_MARGIN_M;
     let mut extras: Vec<ExtraPoint> = Vec::new();
+    let mut retried = false;
     for _ in 0..MAX_REPAIRS {
         let radii = [0, 1].map(|i| {
             (0..=n)
@@ -421,7 +439,8 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             Ok(b) => b,
             // The margin, or a side chosen for a repair, may be what blocks, not the spheres
             // themselves: try without them before saying so.
-            Err(_) if margin_m > 0.0 || !extras.is_empty() => {
+            Err(_) if !retried => {
+                retried = true;
                 margin_m = 0.0;
                 extras.clear();
                 continue;
@@ -440,14 +459,15 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
         }
         let mut added = false;
         for (k, m) in minima.iter().enumerate() {
-            for (i, &(c, s)) in m.iter().enumerate() {
-                if c < 0.0 {
-                    let w_dip = step(&w[k], v[k], s)[0];
-                    let hold_m = REPAIR_MARGIN_M.min(margin_m);
-                    if let Some(e) = extra_point(problem, paths, (k, s, i), w_dip, hold_m) {
-                        extras.push(e);
-                        added = true;
-                    }
+            // One constraint per interval, at the deeper dip, covering both spheres.
+            let deepest = m.iter().min_by(|x, y| x.0.total_cmp(&y.0));
+            if let Some(&(c, s)) = deepest.filter(|(c, _)| *c < 0.0) {
+                debug_assert!(c < 0.0);
+                let w_dip = step(&w[k], v[k], s)[0];
+                let hold_m = REPAIR_MARGIN_M.min(margin_m);
+                if let Some(e) = extra_point(problem, paths, (k, s), w_dip, hold_m) {
+                    extras.push(e);
+                    added = true;
                 }
             }
         }
