@@ -65,7 +65,7 @@ pub(super) fn run(
     }
 }
 
-fn run_problem(path: &PathBuf, out: &mut impl Write) -> Result<(), CliError> {
+fn run_problem(path: &std::path::Path, out: &mut impl Write) -> Result<(), CliError> {
     let problem = load_problem(path)?;
     let started = Instant::now();
     let outcome = solve(&problem);

@@ -86,13 +86,18 @@ fn commanded(mut s: TrajectorySample, profile: &VehicleProfile) -> TrajectorySam
     s
 }
 
+/// `usage > bound`, with NaN (a sample that cannot be evaluated) counting as over.
+fn exceeds(usage: f64, bound: f64) -> bool {
+    usage.is_nan() || usage > bound
+}
+
 /// The largest time-dependent usage over `points` at duration `t_s`, and its limit.
 fn worst_scaled(points: &[MoveGeometry], t_s: f64, profile: &VehicleProfile) -> (Limit, f64) {
     let mut worst = (Limit::HorizontalSpeed, 0.0);
     for g in points {
         let s = commanded(g.at_duration(t_s), profile);
         for (limit, usage) in limit_usage(&s.flight(), profile) {
-            if limit.scales_with_time() && !(usage <= worst.1) {
+            if limit.scales_with_time() && exceeds(usage, worst.1) {
                 worst = (limit, usage);
             }
         }
@@ -105,7 +110,7 @@ fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, 
     let mut peak: Vec<(Limit, f64)> = Limit::ALL.iter().map(|l| (*l, 0.0)).collect();
     for s in samples {
         for (slot, (_, usage)) in peak.iter_mut().zip(limit_usage(&s.flight(), profile)) {
-            if !(usage <= slot.1) {
+            if exceeds(usage, slot.1) {
                 slot.1 = usage;
             }
         }
@@ -121,7 +126,7 @@ fn path_limits(
 ) -> Result<(), TimingError> {
     for s in samples {
         for (limit, usage) in limit_usage(&s.flight(), profile) {
-            if !limit.scales_with_time() && !(usage <= 1.0 + PATH_LIMIT_TOLERANCE) {
+            if !limit.scales_with_time() && exceeds(usage, 1.0 + PATH_LIMIT_TOLERANCE) {
                 return Err(TimingError::PathLimit {
                     limit,
                     percent: 100.0 * s.t_s / duration_s,
