@@ -4,10 +4,14 @@
 //! (0 ok, 2 bad input, 3 no safe shot) with their stderr messages, TOML/JSON equivalence, and the
 //! table printed with no subcommand.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use serde_json::Value;
+
+#[path = "support/temp_dir.rs"]
+mod temp_dir;
+use temp_dir::{TempDir, path_str};
 
 const DUET: &str = "assets/scenes/dance-duet.toml";
 const SHOT_TYPES: [&str; 6] = [
@@ -130,37 +134,6 @@ fn line_of(message: &str) -> Option<usize> {
             .collect();
         digits.parse().ok()
     })
-}
-
-/// A fresh folder for one test's files, removed when the test passes.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(test: &str) -> Self {
-        let dir =
-            std::env::temp_dir().join(format!("cinepilot-cli_shot-{test}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        TempDir(dir)
-    }
-
-    fn write(&self, name: &str, contents: &str) -> PathBuf {
-        let path = self.0.join(name);
-        std::fs::write(&path, contents).expect("write temp file");
-        path
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-fn path_str(p: &Path) -> &str {
-    p.to_str().expect("temp paths are UTF-8")
 }
 
 /// `base` with `from` replaced by `to`, insisting that `from` is there.
@@ -470,7 +443,7 @@ fn all_prints_every_shot_once_per_primary() {
 
 #[test]
 fn malformed_toml_scenes_exit_2_naming_file_field_and_line() {
-    let dir = TempDir::new("malformed_toml");
+    let dir = TempDir::new("cli_shot", "malformed_toml");
     // subjects[1] without gaze: reported on the subjects[1] table (lines 12-16 once gaze is gone).
     let missing = edit(DUET_TOML, "gaze = [-0.9396926, 0.3420201, 0.0]\n", "");
     let path = dir.write("missing.toml", &missing);
@@ -542,7 +515,7 @@ fn malformed_toml_scenes_exit_2_naming_file_field_and_line() {
 /// gives one, validation errors included.
 #[test]
 fn toml_validation_errors_carry_the_line() {
-    let dir = TempDir::new("validation_lines");
+    let dir = TempDir::new("cli_shot", "validation_lines");
     let cases = [
         (
             "unit.toml",
@@ -567,7 +540,7 @@ fn toml_validation_errors_carry_the_line() {
 
 #[test]
 fn malformed_json_scenes_name_the_field() {
-    let dir = TempDir::new("malformed_json");
+    let dir = TempDir::new("cli_shot", "malformed_json");
     let unit_gaze = edit(
         DUET_JSON,
         "\"gaze\": [-0.9396926, 0.3420201, 0.0]",
@@ -590,7 +563,7 @@ fn malformed_json_scenes_name_the_field() {
 
 #[test]
 fn bad_paths_and_arguments_exit_2() {
-    let dir = TempDir::new("bad_paths");
+    let dir = TempDir::new("cli_shot", "bad_paths");
     let yaml = dir.write("scene.yaml", DUET_TOML);
     let e = bad_input(&["--scene", path_str(&yaml), "--shot", "apex"]);
     assert_mentions(&e, &[path_str(&yaml), ".toml or .json"]);
@@ -638,7 +611,7 @@ fn no_safe_shot_exits_3_with_an_error_object() {
 
 #[test]
 fn toml_and_json_scenes_give_identical_output() {
-    let dir = TempDir::new("toml_json");
+    let dir = TempDir::new("cli_shot", "toml_json");
     let toml_path = dir.write("duet.toml", DUET_TOML);
     let json_path = dir.write("duet.json", DUET_JSON);
     for shot in SHOT_TYPES {

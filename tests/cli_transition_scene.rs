@@ -6,10 +6,14 @@
 //! wrong, and the transitions with no safe or flyable plan, which exit 3 with a JSON status and
 //! a reason.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use serde_json::Value;
+
+#[path = "support/temp_dir.rs"]
+mod temp_dir;
+use temp_dir::{TempDir, path_str};
 
 const DUET: &str = "assets/scenes/dance-duet.toml";
 const CATCH: &str = "assets/scenes/playing-catch.toml";
@@ -153,39 +157,6 @@ fn assert_mentions(message: &str, needles: &[&str]) {
     for n in needles {
         assert!(message.contains(n), "{n:?} missing from {message:?}");
     }
-}
-
-/// A fresh folder for one test's files, removed when the test passes.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(test: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!(
-            "cinepilot-cli_transition_scene-{test}-{}",
-            std::process::id()
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("temp dir");
-        TempDir(dir)
-    }
-
-    fn write(&self, name: &str, contents: &str) -> PathBuf {
-        let path = self.0.join(name);
-        std::fs::write(&path, contents).expect("write temp file");
-        path
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-fn path_str(p: &Path) -> &str {
-    p.to_str().expect("temp paths are UTF-8")
 }
 
 fn solo_text() -> String {
@@ -625,7 +596,7 @@ fn bad_arguments_exit_2_naming_the_problem() {
     let e = bad_input(&["--scene", DUET, "--from", "dolly", "--to", "apex"]);
     assert_mentions(&e, &["dolly"]);
 
-    let dir = TempDir::new("bad_arguments");
+    let dir = TempDir::new("cli_transition_scene", "bad_arguments");
     let nowhere = dir.0.join("no-such-scene.toml");
     let e = bad_input(&[
         "--scene",
@@ -661,7 +632,7 @@ fn bad_arguments_exit_2_naming_the_problem() {
 
 #[test]
 fn malformed_vehicle_files_exit_2_naming_the_file_and_the_field() {
-    let dir = TempDir::new("malformed_vehicle");
+    let dir = TempDir::new("cli_transition_scene", "malformed_vehicle");
     let base = [
         "--scene",
         DUET,
@@ -717,7 +688,7 @@ fn a_view_past_the_gimbal_stop_exits_3_not_flyable() {
 
 #[test]
 fn a_path_above_the_geofence_exits_3_not_flyable() {
-    let dir = TempDir::new("low_ceiling");
+    let dir = TempDir::new("cli_transition_scene", "low_ceiling");
     let low = dir.write(
         "low-ceiling.toml",
         &solo_with("max_altitude_m", "max_altitude_m = 1.0"),

@@ -6,14 +6,18 @@ use crate::core::shots::ShotLibrary;
 use crate::files::FileError;
 use crate::files::document::{Format, deserialize, locate, read_text};
 
-/// Where the shot library is read from when no `--shots` is given: `$CINEPILOT_ASSETS/shots.toml`
-/// when that variable is set, else the `assets/` folder of the source tree the binary was built
-/// from.
-pub fn default_shots_path() -> PathBuf {
-    let assets = std::env::var_os("CINEPILOT_ASSETS")
+/// The bundled assets folder: `$CINEPILOT_ASSETS` when that variable is set, else the `assets/`
+/// folder of the source tree the binary was built from.
+pub fn assets_dir() -> PathBuf {
+    std::env::var_os("CINEPILOT_ASSETS")
         .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"));
-    assets.join("shots.toml")
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"))
+}
+
+/// Where the shot library is read from when no `--shots` is given: `shots.toml` in
+/// [`assets_dir`].
+pub fn default_shots_path() -> PathBuf {
+    assets_dir().join("shots.toml")
 }
 
 /// Parse and validate the text of a shot library file.

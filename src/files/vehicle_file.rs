@@ -101,10 +101,7 @@ fn as_invalid_field(e: InvalidVehicle) -> InvalidField {
 /// `$CINEPILOT_ASSETS/vehicles/solo.toml` when that variable is set, else the `assets/` folder of
 /// the source tree the binary was built from.
 pub fn default_vehicle_path() -> PathBuf {
-    let assets = std::env::var_os("CINEPILOT_ASSETS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"));
-    assets.join(DEFAULT_VEHICLE)
+    crate::files::shots_file::assets_dir().join(DEFAULT_VEHICLE)
 }
 
 /// Parse and validate the text of a vehicle profile; `path` names it in errors and picks the
