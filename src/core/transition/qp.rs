@@ -72,6 +72,15 @@ pub struct ExtraPoint {
     pub hi: f64,
 }
 
+/// Why a QP gave no answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpFailure {
+    /// clarabel proved the boxes leave no room (another formulation would agree).
+    Infeasible,
+    /// It stopped without an answer or a proof (another formulation may do better).
+    Stalled,
+}
+
 /// Largest `N` solved in B-spline coefficients first (its conditioning degrades beyond).
 pub const SPLINE_MAX_SAMPLES: usize = 80;
 
@@ -111,7 +120,8 @@ pub struct BoxQp {
     samples: usize,
     lambda: f64,
     formulation: Formulation,
-    extras: Vec<ExtraPoint>,
+    /// `(interval, offset)` of each constraint between samples (their bounds come with `solve`).
+    sites: Vec<(usize, f64)>,
     cardinal: Cardinal,
     solver: DefaultSolver<f64>,
 }
@@ -343,7 +353,7 @@ impl BoxQp {
             samples: problem.samples,
             lambda: problem.lambda,
             formulation,
-            extras: extras.to_vec(),
+            sites: extras.iter().map(|e| (e.interval, e.offset)).collect(),
             cardinal,
             solver,
         })
@@ -353,37 +363,46 @@ impl BoxQp {
         self.formulation
     }
 
-    /// Whether this set-up serves `problem` with `extras` (same `N`, `lambda` and extras).
+    /// Whether this set-up serves `problem` with `extras` (same `N`, `lambda` and places of the
+    /// constraints between samples; their bounds may differ).
     pub fn serves(&self, problem: &BlendProblem, extras: &[ExtraPoint]) -> bool {
         self.samples == problem.samples
             && self.lambda.to_bits() == problem.lambda.to_bits()
-            && self.extras == extras
+            && self.sites.len() == extras.len()
+            && self
+                .sites
+                .iter()
+                .zip(extras)
+                .all(|(&(k, s), e)| k == e.interval && s.to_bits() == e.offset.to_bits())
     }
 
-    /// Solve with a box `[lo_k, hi_k]` on every `w_k`. Returns the first state and the
-    /// controls, or `None` when clarabel reports anything but a solution (the boxes and `v_max`
-    /// leave no room, or the solve stalled). `problem` must be one this set-up `serves`.
+    /// Solve with a box `[lo_k, hi_k]` on every `w_k` and the bounds of `extras`. Returns the
+    /// first state and the controls, or why there are none (the boxes and `v_max` leave no
+    /// room, or the solve stalled). `problem` and `extras` must
+    /// be ones this set-up `serves`.
     pub fn solve(
         &mut self,
         problem: &BlendProblem,
         boxes: &[(f64, f64)],
-    ) -> Option<(State, Vec<f64>)> {
-        debug_assert!(self.serves(problem, &self.extras));
+        extras: &[ExtraPoint],
+    ) -> Result<(State, Vec<f64>), QpFailure> {
+        debug_assert!(self.serves(problem, extras));
         self.solver
-            .update_b(&rhs(problem, self.formulation, boxes, &self.extras))
-            .ok()?;
+            .update_b(&rhs(problem, self.formulation, boxes, extras))
+            .map_err(|_| QpFailure::Stalled)?;
         self.solver.solve();
-        if !matches!(
-            self.solver.solution.status,
-            SolverStatus::Solved | SolverStatus::AlmostSolved
-        ) {
-            return None;
+        match self.solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return Err(QpFailure::Infeasible);
+            }
+            _ => return Err(QpFailure::Stalled),
         }
         let n = problem.samples;
         let h = problem.h();
         let z = &self.solver.solution.x;
         let clamp = |v: f64| v.clamp(-problem.v_max, problem.v_max);
-        Some(match self.formulation {
+        Ok(match self.formulation {
             Formulation::Spline => (
                 self.cardinal.state(z, 0, h),
                 (0..n)

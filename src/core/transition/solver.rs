@@ -15,7 +15,7 @@ use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out, step,
 };
-use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation};
+use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpFailure};
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
 pub const DENSE_SPACING_M: f64 = 0.005;
@@ -175,13 +175,60 @@ fn describe_blocked(what: &str, blocked: &[(usize, usize)]) -> String {
     )
 }
 
+/// One choice of sides: its lower bound, the box of every sample and the repair constraints.
+type Candidate = (f64, Vec<(f64, f64)>, Vec<ExtraPoint>);
+
+/// Most choices of sides over runs and repair sites together before each site keeps only its
+/// nearest gap: every alternative gap multiplies the QPs to solve.
+const MAX_CHOICES: usize = 16;
+
+/// Where a repair constrains the blend between samples, and the gaps of `w` that keep the path
+/// out of both spheres there, nearest the blend that dipped in first. Like a run's side, one gap
+/// is chosen per candidate.
+#[derive(Clone, Debug)]
+struct ExtraSite {
+    interval: usize,
+    offset: f64,
+    gaps: Vec<(f64, f64)>,
+}
+
+/// Every choice of one gap per site (only the nearest gap of each once the choices, times
+/// `side_choices`, would pass [`MAX_CHOICES`]).
+fn gap_choices(sites: &[ExtraSite], side_choices: usize) -> Vec<Vec<ExtraPoint>> {
+    let all: usize = sites.iter().map(|s| s.gaps.len()).product();
+    let widths: Vec<usize> = if all.saturating_mul(side_choices) <= MAX_CHOICES {
+        sites.iter().map(|s| s.gaps.len()).collect()
+    } else {
+        vec![1; sites.len()]
+    };
+    let mut choices = vec![Vec::new()];
+    for (site, &width) in sites.iter().zip(&widths) {
+        choices = choices
+            .into_iter()
+            .flat_map(|prefix: Vec<ExtraPoint>| {
+                site.gaps[..width].iter().map(move |&(lo, hi)| {
+                    let mut next = prefix.clone();
+                    next.push(ExtraPoint {
+                        interval: site.interval,
+                        offset: site.offset,
+                        lo,
+                        hi,
+                    });
+                    next
+                })
+            })
+            .collect();
+    }
+    choices
+}
+
 /// The best blend for the given radii, or why none exists.
 fn best_blend(
     qp: &mut QpCache,
     problem: &BlendProblem,
     paths: &BasisPaths,
     radii: &[Vec<f64>; 2],
-    extras: &[ExtraPoint],
+    sites: &[ExtraSite],
 ) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
     let runs = runs(problem, paths, radii)?;
     let h = problem.h();
@@ -194,10 +241,16 @@ fn best_blend(
             blocked: runs.iter().map(|r| (r.first, r.subject)).collect(),
         });
     }
-    let mut candidates: Vec<(f64, Vec<(f64, f64)>)> = (0..(1u64 << runs.len()))
-        .filter_map(|c| boxes_for(&runs, c, problem.samples))
-        .map(|boxes| (lower_bound(&boxes, h), boxes))
-        .collect();
+    let mut candidates: Vec<Candidate> = Vec::new();
+    let choices = gap_choices(sites, 1usize << runs.len());
+    for c in 0..(1u64 << runs.len()) {
+        if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
+            let bound = lower_bound(&boxes, h);
+            for extras in &choices {
+                candidates.push((bound, boxes.clone(), extras.clone()));
+            }
+        }
+    }
     if candidates.is_empty() {
         // Every choice of sides conflicts: report where the spheres' intervals meet.
         let blocked: Vec<(usize, usize)> = runs.iter().map(|r| (r.first, r.subject)).collect();
@@ -211,7 +264,7 @@ fn best_blend(
     }
     candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<(State, Vec<f64>, f64)> = None;
-    for (bound, boxes) in &candidates {
+    for (bound, boxes, extras) in &candidates {
         if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
             break;
         }
@@ -307,21 +360,28 @@ impl QpCache {
     }
 
     /// Solve one box QP in the first formulation that answers with a roll-out that keeps every
-    /// box (a stall, or boxes that really leave no room, pass on to the next).
+    /// box (a stall, or an answer that misses a box, passes on to the next; a proof of
+    /// infeasibility ends the search).
     fn solve(
         &mut self,
         problem: &BlendProblem,
         boxes: &[(f64, f64)],
         extras: &[ExtraPoint],
     ) -> Option<(State, Vec<f64>)> {
-        let keeps = |(x0, v): &(State, Vec<f64>)| keeps_boxes(problem, x0, v, boxes, extras);
-        Formulation::in_order(problem)
-            .iter()
-            .find_map(|&formulation| {
-                self.get(problem, formulation, extras)
-                    .and_then(|qp| qp.solve(problem, boxes))
-                    .filter(keeps)
-            })
+        for &formulation in Formulation::in_order(problem) {
+            let Some(qp) = self.get(problem, formulation, extras) else {
+                continue;
+            };
+            match qp.solve(problem, boxes, extras) {
+                Ok((x0, v)) if keeps_boxes(problem, &x0, &v, boxes, extras) => {
+                    return Some((x0, v));
+                }
+                // A proof that the boxes leave no room holds in every formulation.
+                Err(QpFailure::Infeasible) => return None,
+                _ => {}
+            }
+        }
+        None
     }
 }
 
@@ -347,17 +407,16 @@ fn keeps_boxes(
         })
 }
 
-/// A constraint that keeps the path out of both spheres at offset `s` into interval `k`, each
-/// grown by `margin_m` (less where the basis paths leave less room): the gap between the
-/// spheres' forbidden intervals of `w` there that is nearest the blend `w` that dipped in;
-/// `None` when no gap is left.
-fn extra_point(
+/// The site of a repair at offset `s` into interval `k`: the gaps between both spheres'
+/// forbidden intervals of `w` there, each sphere grown by `margin_m` (less where the basis paths
+/// leave less room), nearest the blend `w` that dipped in first; `None` when no gap is left.
+fn extra_site(
     problem: &BlendProblem,
     paths: &BasisPaths,
     (k, s): (usize, f64),
     w: f64,
     margin_m: f64,
-) -> Option<ExtraPoint> {
+) -> Option<ExtraSite> {
     let u = problem.u(k) + s;
     let (a, b) = (paths.a.at(u), paths.b.at(u));
     let mut forbidden: Vec<(f64, f64)> = problem
@@ -392,16 +451,13 @@ fn extra_point(
     if from < 1.0 {
         gaps.push((from, 1.0));
     }
+    gaps.retain(|(lo, hi)| lo <= hi);
     let distance = |&(lo, hi): &(f64, f64)| (lo - w).max(w - hi).max(0.0);
-    let (lo, hi) = gaps
-        .into_iter()
-        .filter(|(lo, hi)| lo <= hi)
-        .min_by(|x, y| distance(x).total_cmp(&distance(y)))?;
-    Some(ExtraPoint {
+    gaps.sort_by(|x, y| distance(x).total_cmp(&distance(y)));
+    (!gaps.is_empty()).then_some(ExtraSite {
         interval: k,
         offset: s,
-        lo,
-        hi,
+        gaps,
     })
 }
 
@@ -427,7 +483,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
     };
     let room = [room_at(0), room_at(1)];
     let mut margin_m = PLAN_MARGIN_M;
-    let mut extras: Vec<ExtraPoint> = Vec::new();
+    let mut sites: Vec<ExtraSite> = Vec::new();
     let mut retried = false;
     for _ in 0..MAX_REPAIRS {
         let radii = [0, 1].map(|i| {
@@ -435,14 +491,14 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 .map(|k| problem.subjects[i].d_min_m + margin_m.min(room[i][k]))
                 .collect()
         });
-        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &extras) {
+        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &sites) {
             Ok(b) => b,
             // The margin, or a side chosen for a repair, may be what blocks, not the spheres
             // themselves: try without them before saying so.
             Err(_) if !retried => {
                 retried = true;
                 margin_m = 0.0;
-                extras.clear();
+                sites.clear();
                 continue;
             }
             Err(outcome) => return outcome,
@@ -465,8 +521,8 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 debug_assert!(c < 0.0);
                 let w_dip = step(&w[k], v[k], s)[0];
                 let hold_m = REPAIR_MARGIN_M.min(margin_m);
-                if let Some(e) = extra_point(problem, paths, (k, s), w_dip, hold_m) {
-                    extras.push(e);
+                if let Some(site) = extra_site(problem, paths, (k, s), w_dip, hold_m) {
+                    sites.push(site);
                     added = true;
                 }
             }
