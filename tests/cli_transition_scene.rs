@@ -731,3 +731,19 @@ fn no_safe_blend_exits_3_infeasible() {
         assert_eq!(vec3(end, "look_from"), vec3(&pose, "look_from"));
     }
 }
+
+#[test]
+fn blend_parameters_are_inputs_of_the_scene_mode_too() {
+    let scene = "assets/scenes/dance-duet.toml";
+    let base = ["--scene", scene, "--from", "apex", "--to", "internal"];
+    let coarse = planned(&[&base[..], &["--samples", "20"]].concat());
+    let fine = planned(&[&base[..], &["--samples", "100", "--lambda", "1e-8"]].concat());
+    // Both are safe and flyable; the bad values below show the numbers reach the problem.
+    for v in [&coarse, &fine] {
+        assert!(num(v, "min_clearance_m") >= 0.0, "{v}");
+    }
+    let message = bad_input(&[&base[..], &["--samples", "0"]].concat());
+    assert_mentions(&message, &[scene, "samples", "at least 1"]);
+    let message = bad_input(&[&base[..], &["--v-max=-1"]].concat());
+    assert_mentions(&message, &[scene, "v_max"]);
+}

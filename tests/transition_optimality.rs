@@ -193,12 +193,23 @@ fn compare(problem: &BlendProblem, tally: &mut Tally) -> Result<(), String> {
     tally.sqp_converged += 1;
     check_sqp(&reference_problem, &reference)
         .map_err(|e| format!("{e}; problem: {}", problem_json(problem)))?;
+    let paths = problem.basis();
+    let reference_clearance = problem
+        .dense_clearance(&paths, &reference.w, &reference.v, DENSE_SPACING_M)
+        .clearance_m;
     let s = match product {
         BlendOutcome::Solved(s) => s,
+        // The product claims no continuously safe blend exists; a sample-feasible point whose
+        // path cuts a sphere between samples does not refute that.
+        BlendOutcome::Infeasible { .. } if reference_clearance < 0.0 => {
+            tally.sqp_plan_unsafe += 1;
+            return Ok(());
+        }
         BlendOutcome::Infeasible { reason, .. } => {
             return Err(format!(
-                "the product says infeasible ({reason}), but the SQP found a sample-feasible \
-                 point with d_min grown by {GROWTH_M} m, J = {}; problem: {}",
+                "the product says infeasible ({reason}), but the SQP found a continuously safe \
+                 plan (clearance {reference_clearance:.4} m) with d_min grown by {GROWTH_M} m, \
+                 J = {}; problem: {}",
                 reference.objective,
                 problem_json(problem)
             ));
@@ -206,10 +217,6 @@ fn compare(problem: &BlendProblem, tally: &mut Tally) -> Result<(), String> {
     };
     let higher =
         s.objective > reference.objective * (1.0 + RELATIVE_TOLERANCE) + ABSOLUTE_TOLERANCE;
-    let paths = problem.basis();
-    let reference_clearance = problem
-        .dense_clearance(&paths, &reference.w, &reference.v, DENSE_SPACING_M)
-        .clearance_m;
     if reference_clearance < 0.0 {
         tally.sqp_plan_unsafe += 1;
         tally.sqp_plan_unsafe_product_higher += usize::from(higher);

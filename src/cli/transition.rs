@@ -49,6 +49,15 @@ pub struct TransitionArgs {
     /// Director's pace factor (>= 1), instead of the vehicle profile's.
     #[arg(long, value_name = "X")]
     pub pace: Option<f64>,
+    /// Blend intervals N for --scene (DESIGN section 5; default 50).
+    #[arg(long, value_name = "N", default_value_t = crate::core::transition::blend::DEFAULT_SAMPLES, conflicts_with = "problem")]
+    pub samples: usize,
+    /// Smoothness weight lambda for --scene (default 1e-9).
+    #[arg(long, value_name = "L", default_value_t = crate::core::transition::blend::DEFAULT_LAMBDA, conflicts_with = "problem")]
+    pub lambda: f64,
+    /// Bound on the blend's fifth derivative for --scene (default 1e5).
+    #[arg(long, value_name = "V", default_value_t = crate::core::transition::blend::DEFAULT_V_MAX, conflicts_with = "problem")]
+    pub v_max: f64,
     /// Trajectory sample rate, Hz.
     #[arg(long, value_name = "HZ", default_value_t = crate::core::timing::DEFAULT_RATE_HZ)]
     pub rate: f64,
@@ -174,8 +183,10 @@ fn run_scene(
     let start_shot = compose_end(from, primary)?;
     let end_shot = compose_end(to, to_primary)?;
     let settings = PlanSettings {
+        samples: args.samples,
+        lambda: args.lambda,
+        v_max: args.v_max,
         rate_hz: args.rate,
-        ..PlanSettings::default()
     };
     let started = Instant::now();
     let planned = plan_move(
@@ -196,11 +207,13 @@ fn run_scene(
     });
     let plan = match planned {
         Ok(plan) => plan,
+        Err(e @ PlanError::Invalid(_)) => {
+            return Err(CliError::BadInput(format!("{}: {e}", scene_path.display())));
+        }
         Err(e) => {
             let (status, blocked) = match &e {
                 PlanError::NoSafeBlend { blocked, .. } => ("infeasible", blocked_json(blocked)),
-                PlanError::NotFlyable(_) => ("not_flyable", Vec::new()),
-                PlanError::Invalid(_) => ("invalid", Vec::new()),
+                _ => ("not_flyable", Vec::new()),
             };
             let mut value = json!({"status": status, "reason": e.to_string(), "blocked": blocked,
                                    "side": side.as_i8(), "plan_ms": plan_ms});

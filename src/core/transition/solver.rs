@@ -264,15 +264,22 @@ fn best_blend(
     }
     candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<(State, Vec<f64>, f64)> = None;
-    for (bound, boxes, extras) in &candidates {
-        if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
-            break;
-        }
-        if let Some((x0, v)) = qp.solve(problem, boxes, extras) {
-            let j = objective(&roll_out(&x0, &v, h), h, problem.lambda);
-            if best.as_ref().is_none_or(|(_, _, bj)| j < *bj) {
-                best = Some((x0, v, j));
+    // First trusting the fast formulations' proofs of infeasibility; if no choice of sides is
+    // left, again with every formulation asked before one is given up.
+    for trust_infeasibility in [true, false] {
+        for (bound, boxes, extras) in &candidates {
+            if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
+                break;
             }
+            if let Some((x0, v)) = qp.solve(problem, boxes, extras, trust_infeasibility) {
+                let j = objective(&roll_out(&x0, &v, h), h, problem.lambda);
+                if best.as_ref().is_none_or(|(_, _, bj)| j < *bj) {
+                    best = Some((x0, v, j));
+                }
+            }
+        }
+        if best.is_some() {
+            break;
         }
     }
     best.ok_or_else(|| BlendOutcome::Infeasible {
@@ -367,6 +374,7 @@ impl QpCache {
         problem: &BlendProblem,
         boxes: &[(f64, f64)],
         extras: &[ExtraPoint],
+        trust_infeasibility: bool,
     ) -> Option<(State, Vec<f64>)> {
         for &formulation in Formulation::in_order(problem) {
             let Some(qp) = self.get(problem, formulation, extras) else {
@@ -376,8 +384,9 @@ impl QpCache {
                 Ok((x0, v)) if keeps_boxes(problem, &x0, &v, boxes, extras) => {
                     return Some((x0, v));
                 }
-                // A proof that the boxes leave no room holds in every formulation.
-                Err(QpFailure::Infeasible) => return None,
+                // A proof that the boxes leave no room holds in every formulation (when the
+                // caller trusts the fast formulations' proofs).
+                Err(QpFailure::Infeasible) if trust_infeasibility => return None,
                 _ => {}
             }
         }
