@@ -72,6 +72,14 @@ pub struct ExtraPoint {
     pub hi: f64,
 }
 
+/// A QP's answer: the chain's first state and controls, and the objective the QP itself reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QpAnswer {
+    pub x0: State,
+    pub v: Vec<f64>,
+    pub objective: f64,
+}
+
 /// Why a QP gave no answer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum QpFailure {
@@ -89,7 +97,8 @@ pub const SPLINE_MAX_SAMPLES: usize = 80;
 pub enum Formulation {
     /// B-spline coefficients, light solver settings: the fastest while `N` is moderate.
     Spline,
-    /// The chain in scaled states, light solver settings: the fastest for large `N`.
+    /// The chain in scaled states, light regularisation with iterative refinement: the fastest
+    /// for large `N`.
     ScaledChain,
     /// The chain in plain states with clarabel's default settings (iterative refinement on):
     /// slower, and the one that has never stalled, but its default tolerances, measured on
@@ -151,20 +160,27 @@ impl Rows {
 }
 
 fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
-    // Presolve and zero-dropping off so `b` can be updated in place. For the light formulations,
-    // little static regularisation and no iterative refinement: clarabel's default
-    // regularisation (1e-8) perturbs these KKT systems enough to stall without refinement, and
-    // refinement doubles the cost of each iteration. Nothing rests on the last digits: the
-    // caller rolls the answer out exactly and checks every constraint itself.
+    // Presolve and zero-dropping off so `b` can be updated in place. For the spline, little
+    // static regularisation and no iterative refinement: clarabel's default regularisation
+    // (1e-8) perturbs its KKT systems enough to stall without refinement, and refinement
+    // doubles the cost of each iteration. The caller rolls every answer out exactly and checks
+    // its boxes and its objective, so an inexact answer is caught and passed on.
     let mut builder = DefaultSettingsBuilder::default();
     builder
         .verbose(false)
         .presolve_enable(false)
         .input_sparse_dropzeros(false);
-    if formulation != Formulation::Chain {
-        builder
-            .iterative_refinement_enable(false)
-            .static_regularization_constant(1e-10);
+    match formulation {
+        Formulation::Spline => {
+            builder
+                .iterative_refinement_enable(false)
+                .static_regularization_constant(1e-10);
+        }
+        // At large N the roll-out amplifies control errors by up to h^-5: keep refinement.
+        Formulation::ScaledChain => {
+            builder.static_regularization_constant(1e-10);
+        }
+        Formulation::Chain => {}
     }
     builder.build().ok()
 }
@@ -385,7 +401,7 @@ impl BoxQp {
         problem: &BlendProblem,
         boxes: &[(f64, f64)],
         extras: &[ExtraPoint],
-    ) -> Result<(State, Vec<f64>), QpFailure> {
+    ) -> Result<QpAnswer, QpFailure> {
         debug_assert!(self.serves(problem, extras));
         self.solver
             .update_b(&rhs(problem, self.formulation, boxes, extras))
@@ -401,8 +417,10 @@ impl BoxQp {
         let n = problem.samples;
         let h = problem.h();
         let z = &self.solver.solution.x;
+        // J = 1/2 z'Pz + q'z + h (N + 1) / 4: the constant of (w - 1/2)^2 was left out of q.
+        let objective = self.solver.solution.obj_val + h * (n + 1) as f64 / 4.0;
         let clamp = |v: f64| v.clamp(-problem.v_max, problem.v_max);
-        Ok(match self.formulation {
+        let (x0, v) = match self.formulation {
             Formulation::Spline => (
                 self.cardinal.state(z, 0, h),
                 (0..n)
@@ -417,6 +435,7 @@ impl BoxQp {
                     .collect();
                 (x0, v)
             }
-        })
+        };
+        Ok(QpAnswer { x0, v, objective })
     }
 }

@@ -15,7 +15,7 @@ use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, State, forbidden_interval, objective, roll_out, step,
 };
-use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpFailure};
+use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpAnswer, QpFailure};
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
 pub const DENSE_SPACING_M: f64 = 0.005;
@@ -179,8 +179,10 @@ fn describe_blocked(what: &str, blocked: &[(usize, usize)]) -> String {
 type Candidate = (f64, Vec<(f64, f64)>, Vec<ExtraPoint>);
 
 /// Most choices of sides over runs and repair sites together before each site keeps only its
-/// nearest gap: every alternative gap multiplies the QPs to solve.
+/// nearest gap, on the first pass: every alternative gap multiplies the QPs to solve.
 const MAX_CHOICES: usize = 16;
+/// The same when the first pass found nothing.
+const MAX_CHOICES_WIDE: usize = 4096;
 
 /// Where a repair constrains the blend between samples, and the gaps of `w` that keep the path
 /// out of both spheres there, nearest the blend that dipped in first. Like a run's side, one gap
@@ -193,10 +195,14 @@ struct ExtraSite {
 }
 
 /// Every choice of one gap per site (only the nearest gap of each once the choices, times
-/// `side_choices`, would pass [`MAX_CHOICES`]).
-fn gap_choices(sites: &[ExtraSite], side_choices: usize) -> Vec<Vec<ExtraPoint>> {
+/// `side_choices`, would pass `max_choices`).
+fn gap_choices(
+    sites: &[ExtraSite],
+    side_choices: usize,
+    max_choices: usize,
+) -> Vec<Vec<ExtraPoint>> {
     let all: usize = sites.iter().map(|s| s.gaps.len()).product();
-    let widths: Vec<usize> = if all.saturating_mul(side_choices) <= MAX_CHOICES {
+    let widths: Vec<usize> = if all.saturating_mul(side_choices) <= max_choices {
         sites.iter().map(|s| s.gaps.len()).collect()
     } else {
         vec![1; sites.len()]
@@ -241,17 +247,22 @@ fn best_blend(
             blocked: runs.iter().map(|r| (r.first, r.subject)).collect(),
         });
     }
-    let mut candidates: Vec<Candidate> = Vec::new();
-    let choices = gap_choices(sites, 1usize << runs.len());
-    for c in 0..(1u64 << runs.len()) {
-        if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
-            let bound = lower_bound(&boxes, h);
-            for extras in &choices {
-                candidates.push((bound, boxes.clone(), extras.clone()));
+    let candidates = |max_choices: usize| -> Vec<Candidate> {
+        let choices = gap_choices(sites, 1usize << runs.len(), max_choices);
+        let mut out: Vec<Candidate> = Vec::new();
+        for c in 0..(1u64 << runs.len()) {
+            if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
+                let bound = lower_bound(&boxes, h);
+                for extras in &choices {
+                    out.push((bound, boxes.clone(), extras.clone()));
+                }
             }
         }
-    }
-    if candidates.is_empty() {
+        out.sort_by(|a, b| a.0.total_cmp(&b.0));
+        out
+    };
+    let few = candidates(MAX_CHOICES);
+    if few.is_empty() {
         // Every choice of sides conflicts: report where the spheres' intervals meet.
         let blocked: Vec<(usize, usize)> = runs.iter().map(|r| (r.first, r.subject)).collect();
         return Err(BlendOutcome::Infeasible {
@@ -262,12 +273,13 @@ fn best_blend(
             blocked,
         });
     }
-    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut best: Option<(State, Vec<f64>, f64)> = None;
-    // First trusting the fast formulations' proofs of infeasibility; if no choice of sides is
-    // left, again with every formulation asked before one is given up.
-    for trust_infeasibility in [true, false] {
-        for (bound, boxes, extras) in &candidates {
+    // First the few likeliest choices, trusting the fast formulations' proofs of
+    // infeasibility; if none is left, every gap of every repair site; then every formulation
+    // asked before a choice is given up.
+    let all = candidates(MAX_CHOICES_WIDE);
+    for (pass, trust_infeasibility) in [(&few, true), (&all, true), (&all, false)] {
+        for (bound, boxes, extras) in pass {
             if best.as_ref().is_some_and(|(_, _, j)| *bound >= *j) {
                 break;
             }
@@ -381,8 +393,8 @@ impl QpCache {
                 continue;
             };
             match qp.solve(problem, boxes, extras) {
-                Ok((x0, v)) if keeps_boxes(problem, &x0, &v, boxes, extras) => {
-                    return Some((x0, v));
+                Ok(answer) if faithful(problem, &answer, boxes, extras) => {
+                    return Some((answer.x0, answer.v));
                 }
                 // A proof that the boxes leave no room holds in every formulation (when the
                 // caller trusts the fast formulations' proofs).
@@ -394,9 +406,26 @@ impl QpCache {
     }
 }
 
+/// Whether the roll-out of a QP's answer is the answer: it keeps every box, on the samples and
+/// between them, and reaches the QP's objective (within 1e-4 of it and of the QP's accuracy). The QP's answer is only as exact
+/// as its tolerances, and the roll-out amplifies an error in the controls by up to `h^-5`.
+fn faithful(
+    problem: &BlendProblem,
+    answer: &QpAnswer,
+    boxes: &[(f64, f64)],
+    extras: &[ExtraPoint],
+) -> bool {
+    let h = problem.h();
+    let rolled = objective(&roll_out(&answer.x0, &answer.v, h), h, problem.lambda);
+    // The QP's objective is its value plus the constant `h (N + 1) / 4`, which it only knows to
+    // about 1e-8 of that constant.
+    let slack = 1e-8 * h * (problem.samples + 1) as f64 / 4.0;
+    keeps_boxes(problem, &answer.x0, &answer.v, boxes, extras)
+        && rolled <= answer.objective * (1.0 + 1e-4) + slack
+}
+
 /// Whether the states rolled out from `x0` under `v` keep every box, on the samples and between
-/// them: the QP's answer is only as exact as its tolerances, and the roll-out amplifies an error
-/// in the controls by `h^-5`.
+/// them.
 fn keeps_boxes(
     problem: &BlendProblem,
     x0: &State,
