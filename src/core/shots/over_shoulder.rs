@@ -127,7 +127,10 @@ impl TwoPointProblem<'_> {
             let other_depth = Projector::from_basis(c, basis, th, self.aspect)
                 .camera_coords(&self.other_eye_m)
                 .z;
-            if !(other_depth > 0.0 && other_depth < depth_m) {
+            // In front of the camera by a real margin: as the other's depth goes to zero its
+            // screen position goes singular, and a pose found there frames nothing.
+            let other_distance = (self.other_eye_m - c).norm();
+            if !(other_depth > 0.1 * other_distance && other_depth < depth_m) {
                 why = Rejection::OtherNotBetween;
                 continue;
             }
