@@ -257,7 +257,10 @@ fn compare_on_random_problems(cases: u32, blocked_only: bool, seed: Option<u64>)
     };
     let config = Config {
         cases,
-        max_global_rejects: 20 * cases,
+        // About 95% of random problems have a safe average and are filtered out of the blocked
+        // runs.
+        max_global_rejects: 100 * cases,
+        max_local_rejects: 100 * cases,
         max_shrink_iters: 200,
         failure_persistence: None,
         rng_seed,

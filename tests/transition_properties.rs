@@ -30,22 +30,21 @@
 //! random problems exercised. About 95% of the strategy's problems have a safe average, so two of
 //! the runs keep only problems whose average is blocked, where (c) and (d) bite.
 //!
-//! KNOWN FINDINGS. Four checks are counted and printed as FINDINGS rather than failed in the
-//! normal runs, and fail the `strict_*` runs (`--ignored`); set [`STRICT`] once they are fixed.
-//! Rates are from the long runs (20,000 problems, 5,000 and 1,000 blocked averages):
+//! FINDINGS. Four checks were once counted and printed as findings rather than failed, while
+//! the solver had known faults; all four now fail every run ([`STRICT`]), and the `strict_*`
+//! runs (`--ignored`) are kept as long runs of the same:
 //!
-//! - an infeasible claim about the samples that holds for the spheres grown by the solver's own
-//!   plan margin (5 mm since 936e5dc) but not for the true spheres: "every blend ... is inside a
-//!   safety sphere at samples ..." while some `w` at a named sample is outside both (at 7afeb63
-//!   about 0.45% of blocked averages at N = 50, 1.2% at N = 200); claims that fail even for
-//!   spheres grown by 1 cm always fail the run;
-//! - an infeasible outcome although a comparison plan keeps 1 cm clear all along (536dbbc: the QP
-//!   of the only side stopped at clarabel's iteration limit; 7afeb63: 2 in 25,000 problems);
-//! - a plan worse than a comparison plan by more than 0.1% (536dbbc: the QP of the best side
-//!   stopped at the iteration limit, about 8% of blocked averages, up to 6,500 times worse; none
-//!   since 936e5dc);
+//! - an infeasible claim about the samples that holds only for the spheres grown by the solver's
+//!   own plan margin (fixed: a block is retried without the margin before it is reported);
+//! - an infeasible outcome although a comparison plan keeps 1 cm clear all along (fixed: QP
+//!   answers are checked, stalled formulations fall back, repair gaps are enumerated);
+//! - a plan worse than a comparison plan by more than 0.1% (fixed: every QP answer must reach
+//!   its own objective when rolled out);
 //! - a continuous path that dips less than 1 um into a sphere between the solver's check points
-//!   (536dbbc: once, 1.6 nm, at N = 200; none since). Deeper dips always fail the run.
+//!   (the check is now certified at every point). Deeper dips always failed the run.
+//!
+//! At the fix, the long runs (20,000 problems, 5,000 and 1,000 blocked averages, 2,000 and 500
+//! strict) found none.
 
 #[path = "support/blend_checks.rs"]
 mod blend_checks;
@@ -227,8 +226,8 @@ fn sides_consistent(problem: &BlendProblem, margin_m: f64) -> bool {
     reached.iter().any(|&r| r)
 }
 
-/// Whether the known findings fail the normal runs too (see the module docs).
-const STRICT: bool = false;
+/// Whether the findings fail the normal runs too (see the module docs).
+const STRICT: bool = true;
 
 /// Largest dip of a plan's continuous path into a sphere counted as a finding rather than a
 /// failure (outside strict runs): far below the 2.7 mm the dense check exists to catch, and below
