@@ -5,9 +5,17 @@
 //! table printed with no subcommand.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use serde_json::Value;
+
+#[path = "support/binary.rs"]
+mod binary;
+use binary::{assert_mentions, cinepilot, text};
+
+/// Run `shot` with `args`, expect exit 2, nothing on stdout, and return the one error line.
+fn bad_input(args: &[&str]) -> String {
+    binary::bad_input(&[&["shot"], args].concat())
+}
 
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
@@ -65,19 +73,6 @@ const DUET_JSON: &str = r#"{"camera": {"fov_max_deg": 50.0, "aspect": 1.7777778}
 
 // ---- running the binary -------------------------------------------------------------------------
 
-fn cinepilot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinepilot"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("CINEPILOT_ASSETS")
-        .output()
-        .expect("the cinepilot binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("output is UTF-8")
-}
-
 /// Run `shot` with `args`, expect exit 0 and exactly one JSON object on stdout.
 fn shot_json(args: &[&str]) -> Value {
     let out = cinepilot(&[&["shot"], args].concat());
@@ -93,36 +88,6 @@ fn shot_json(args: &[&str]) -> Value {
     let v: Value = serde_json::from_str(lines[0]).expect("stdout is JSON");
     assert!(v.is_object(), "{v}");
     v
-}
-
-/// Run `shot` with `args`, expect exit 2, nothing on stdout, and return the one error line.
-fn bad_input(args: &[&str]) -> String {
-    let out = cinepilot(&[&["shot"], args].concat());
-    let stderr = text(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?}: stdout {} stderr {stderr}",
-        text(&out.stdout)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "{args:?}: stdout {}",
-        text(&out.stdout)
-    );
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(
-        errors.len(),
-        1,
-        "{args:?}: expected one error message, got {stderr}"
-    );
-    errors[0].to_owned()
-}
-
-fn assert_mentions(message: &str, needles: &[&str]) {
-    for n in needles {
-        assert!(message.contains(n), "{n:?} missing from {message:?}");
-    }
 }
 
 /// The `N` of the first "line N" in an error message.

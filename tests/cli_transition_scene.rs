@@ -7,9 +7,18 @@
 //! a reason.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use serde_json::Value;
+
+#[path = "support/binary.rs"]
+mod binary;
+use binary::{assert_mentions, cinepilot, text};
+
+/// Run `transition` with `args`, expect exit 2, nothing on stdout, and return the one error line.
+fn bad_input(args: &[&str]) -> String {
+    binary::bad_input(&[&["transition"], args].concat())
+}
 
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
@@ -50,19 +59,6 @@ const G: f64 = 9.80665;
 
 // ---- running the binary ---------------------------------------------------------------------
 
-fn cinepilot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_cinepilot"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("CINEPILOT_ASSETS")
-        .output()
-        .expect("the cinepilot binary runs")
-}
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8(bytes.to_vec()).expect("output is UTF-8")
-}
-
 /// The one JSON object of a run's stdout.
 fn one_object(args: &[&str], out: &Output) -> Value {
     let stdout = text(&out.stdout);
@@ -102,31 +98,6 @@ fn shot(args: &[&str]) -> Value {
     one_object(&args, &out)
 }
 
-/// Run `transition` with `args`, expect exit 2, nothing on stdout, and return the error line.
-fn bad_input(args: &[&str]) -> String {
-    let args = [&["transition"], args].concat();
-    let out = cinepilot(&args);
-    let stderr = text(&out.stderr);
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{args:?}: stdout {} stderr {stderr}",
-        text(&out.stdout)
-    );
-    assert!(
-        out.stdout.is_empty(),
-        "{args:?}: stdout {}",
-        text(&out.stdout)
-    );
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(
-        errors.len(),
-        1,
-        "{args:?}: expected one error, got {stderr}"
-    );
-    errors[0].to_owned()
-}
-
 /// Run `transition` with `args`, expect exit 3 with one JSON object whose status is not
 /// "planned" and which gives a reason, and one error line on stderr.
 fn no_plan(args: &[&str]) -> Value {
@@ -151,12 +122,6 @@ fn no_plan(args: &[&str]) -> Value {
     let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
     assert_eq!(errors.len(), 1, "{args:?}: {stderr}");
     v
-}
-
-fn assert_mentions(message: &str, needles: &[&str]) {
-    for n in needles {
-        assert!(message.contains(n), "{n:?} missing from {message:?}");
-    }
 }
 
 fn solo_text() -> String {

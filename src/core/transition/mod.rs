@@ -2,9 +2,9 @@
 //! subject, the normative blend problem and its solver.
 //!
 //! Owns: the basis paths `sigma_i(u)`, the exact integrator-chain discretisation of the blend
-//! `w(u)`, the per-sample feasible sets of `w_k`, and the optimal, continuously safe blend found
-//! with one convex (clarabel) solve per choice of side around each subject. Pure: the solve time
-//! is measured by the caller.
+//! `w(u)`, its B-spline parametrisation, the per-sample feasible sets of `w_k`, the box QPs, and
+//! the optimal, continuously safe blend found with one convex (clarabel) solve per choice of side
+//! around each subject. Pure: the solve time is measured by the caller.
 
 pub mod basis;
 pub mod blend;

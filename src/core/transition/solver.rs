@@ -1,15 +1,16 @@
 //! The blend solver: the global optimum over choices of side, one convex QP (clarabel) each,
-//! then a dense continuous-path check with repair.
+//! then a certified continuous-path check with repair.
 //!
 //! For fixed `u_k` the feasible `w_k` is `[0, 1]` minus one open interval per sphere. Around each
 //! run of consecutive samples where a sphere bites, the blend passes either below the interval
 //! (`w_k <= lo`, nearer `sigma_B`) or above it (`w_k >= hi`). Each choice of sides turns the
-//! problem into a convex QP with box bounds on `w_k`; the choices are explored best-first with
-//! the bound `h sum dist(1/2, [lo_k, hi_k])^2` (no QP can beat it), so usually one or two QPs are
-//! solved. The states are then rolled out with the exact discretisation from the QP's first state
-//! and controls, so they obey it to rounding. The continuous path is checked at least every 5 mm;
-//! where it dips into a sphere between samples, the radius at that interval's samples grows by
-//! the dip and the problem is solved again.
+//! problem into a convex QP with box bounds on `w_k` (see `qp`); the choices are explored
+//! best-first with the bound `h sum dist(1/2, [lo_k, hi_k])^2` (no QP can beat it), so usually
+//! one or two QPs are solved. A QP's answer counts only if its exact roll-out keeps every box and
+//! reaches the QP's objective. The spheres are grown by [`PLAN_MARGIN_M`] for the plan; where the
+//! continuous path still dips into a sphere between samples, the blend at the deepest point of
+//! the dip is held in one of the gaps both spheres leave there (a choice explored like a side),
+//! and the problem is solved again.
 
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
