@@ -14,5 +14,5 @@ mod vehicle_file;
 pub use document::FileError;
 pub use problem_file::{load_problem, parse_problem};
 pub use scene_file::{load_scene, parse_scene};
-pub use shots_file::{default_shots_path, load_shot_library, parse_shot_library};
+pub use shots_file::{assets_dir, default_shots_path, load_shot_library, parse_shot_library};
 pub use vehicle_file::{default_vehicle_path, load_vehicle, parse_vehicle};
