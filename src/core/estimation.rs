@@ -72,7 +72,7 @@ impl KinematicFilter {
     /// Move the state to `t_s` (no-op for a time at or before the state's).
     pub fn predict(&mut self, t_s: f64) {
         let dt = t_s - self.t_s;
-        if !(dt > 0.0) {
+        if dt.is_nan() || dt <= 0.0 {
             return;
         }
         let mut f = Matrix6::identity();
