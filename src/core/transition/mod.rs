@@ -9,5 +9,6 @@
 pub mod basis;
 pub mod blend;
 pub mod qp;
+pub mod sides;
 pub mod solver;
 pub mod spline;
