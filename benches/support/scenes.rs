@@ -8,41 +8,26 @@ use std::path::Path;
 
 use cinepilot::core::model::{Scene, SceneInput, SubjectInput};
 use cinepilot::files::load_scene;
+use proptest::prelude::RngExt;
+use proptest::test_runner::{RngAlgorithm, TestRng};
 
-/// A tiny deterministic generator (SplitMix64) so every run times the same scenes.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
-fn random_scene(rng: &mut SplitMix) -> Scene {
-    let sep = rng.range(0.5, 10.0);
-    let bearing = rng.range(0.0, std::f64::consts::TAU);
-    let subject = |name: &str, x: f64, y: f64, rng: &mut SplitMix| {
-        let heading = rng.range(0.0, std::f64::consts::TAU);
+fn random_scene(rng: &mut TestRng) -> Scene {
+    let sep = rng.random_range(0.5..10.0);
+    let bearing = rng.random_range(0.0..std::f64::consts::TAU);
+    let subject = |name: &str, x: f64, y: f64, rng: &mut TestRng| {
+        let heading = rng.random_range(0.0..std::f64::consts::TAU);
         SubjectInput {
             name: name.into(),
-            position_m: [x, y, rng.range(1.4, 2.4)],
+            position_m: [x, y, rng.random_range(1.4..2.4)],
             gaze: [heading.cos(), heading.sin(), 0.0],
-            height_m: rng.range(1.5, 1.95),
-            d_min_m: rng.range(1.0, 3.0),
+            height_m: rng.random_range(1.5..1.95),
+            d_min_m: rng.random_range(1.0..3.0),
         }
     };
     let a = subject("A", 0.0, 0.0, rng);
     let b = subject("B", sep * bearing.cos(), sep * bearing.sin(), rng);
     SceneInput {
-        fov_max_deg: rng.range(40.0, 100.0),
+        fov_max_deg: rng.random_range(40.0..100.0),
         aspect: 16.0 / 9.0,
         subjects: vec![a, b],
     }
@@ -56,7 +41,8 @@ pub fn scenes() -> Vec<Scene> {
         .iter()
         .map(|n| load_scene(&dir.join(format!("{n}.toml"))).expect("bundled scenes load"))
         .collect();
-    let mut rng = SplitMix(0x00C1_0E91_1077);
+    // proptest's seeded generator, so every run times the same scenes.
+    let mut rng = TestRng::deterministic_rng(RngAlgorithm::ChaCha);
     scenes.extend((0..60).map(|_| random_scene(&mut rng)));
     scenes
 }

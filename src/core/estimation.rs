@@ -122,20 +122,20 @@ impl KinematicFilter {
 mod tests {
     use super::*;
 
-    /// A small deterministic normal generator (SplitMix64 + Box-Muller) for the tests.
-    struct Noise(u64);
+    use proptest::prelude::RngExt;
+    use proptest::test_runner::{RngAlgorithm, TestRng};
+
+    /// Deterministic normal noise (proptest's seeded generator, Box-Muller) for the tests.
+    struct Noise(TestRng);
 
     impl Noise {
-        fn unit(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        fn new(seed: u8) -> Self {
+            Self(TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]))
         }
 
         fn normal(&mut self) -> f64 {
-            let (a, b) = (self.unit(), self.unit());
+            // `random` is in [0, 1): 1 - it is in (0, 1], where the logarithm is finite.
+            let (a, b): (f64, f64) = (1.0 - self.0.random::<f64>(), self.0.random());
             (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
         }
 
@@ -146,7 +146,7 @@ mod tests {
 
     #[test]
     fn a_constant_velocity_walk_is_tracked_and_the_filter_is_consistent() {
-        let mut noise = Noise(42);
+        let mut noise = Noise::new(42);
         let sigma = 0.3; // RTK float
         let velocity = Vec3::new(1.2, -0.4, 0.05);
         let truth = |t: f64| Vec3::new(3.0, 4.0, 1.6) + velocity * t;
@@ -192,7 +192,7 @@ mod tests {
     fn the_covariance_matches_the_actual_error_over_independent_runs() {
         // 400 independent 3 s runs at 10 Hz: the mean of the final error's squared Mahalanobis
         // norm is its 6 degrees of freedom when the covariance is honest.
-        let mut noise = Noise(7);
+        let mut noise = Noise::new(7);
         let sigma = 0.3;
         let velocity = Vec3::new(0.8, 0.3, -0.1);
         let runs = 400;

@@ -196,6 +196,7 @@ fn exact_power(limit: Limit) -> Option<i32> {
 /// answer; otherwise tilt, thrust or body rate bind, and bisection runs from it.
 fn shortest(
     points: &[MoveGeometry],
+    at_one_second: &[TrajectorySample],
     profile: &VehicleProfile,
 ) -> Result<Option<(f64, Limit)>, TimingError> {
     let feasible = |t: f64| worst_scaled(points, t, profile).1 <= 1.0;
@@ -203,8 +204,7 @@ fn shortest(
         return Ok(None);
     }
     let mut bound = (SHORTEST_DURATION_S, None);
-    for g in points {
-        let s = commanded(g.at_duration(1.0), profile);
+    for s in at_one_second {
         for (limit, usage) in limit_usage(&s.flight(), profile) {
             if let Some(power) = exact_power(limit) {
                 let needed = usage.powf(1.0 / power as f64);
@@ -255,12 +255,12 @@ pub fn time_move(
     let points: Vec<MoveGeometry> = (0..=SEARCH_POINTS)
         .map(|i| mv.geometry(i as f64 / SEARCH_POINTS as f64))
         .collect();
-    let search: Vec<TrajectorySample> = points
+    let at_one_second: Vec<TrajectorySample> = points
         .iter()
         .map(|g| commanded(g.at_duration(1.0), profile))
         .collect();
-    path_limits(&search, 1.0, profile)?;
-    let Some((mut shortest_s, binding)) = shortest(&points, profile)? else {
+    path_limits(&at_one_second, 1.0, profile)?;
+    let Some((mut shortest_s, binding)) = shortest(&points, &at_one_second, profile)? else {
         let samples = sample(mv, 0.0, rate_hz, profile);
         return Ok(TimedTrajectory {
             timing: Timing {

@@ -375,10 +375,6 @@ impl BoxQp {
         })
     }
 
-    pub fn formulation(&self) -> Formulation {
-        self.formulation
-    }
-
     /// Whether this set-up serves `problem` with `extras` (same `N`, `lambda` and places of the
     /// constraints between samples; their bounds may differ).
     pub fn serves(&self, problem: &BlendProblem, extras: &[ExtraPoint]) -> bool {

@@ -3,8 +3,9 @@
 //! spheres leave there. Owns the closed-form forbidden intervals per run, the boxes and lower
 //! bound of a choice of sides, and the infeasibility reasons that need no QP.
 
+use crate::core::geometry::Vec3;
 use crate::core::transition::basis::BasisPaths;
-use crate::core::transition::blend::{BlendProblem, forbidden_interval};
+use crate::core::transition::blend::{BlendProblem, BlendSubject, forbidden_interval};
 use crate::core::transition::qp::ExtraPoint;
 use crate::core::transition::solver::BlendOutcome;
 
@@ -182,6 +183,16 @@ pub(super) fn gap_choices(
     choices
 }
 
+/// The most a sphere may grow where the basis paths are at `a` and `b`: half the clearance of
+/// the farther one (at the ends of a move, half the camera's own clearance), so a shot that
+/// stands right at a sphere, like an over-the-shoulder external, stays feasible.
+pub(super) fn room_m(a: &Vec3, b: &Vec3, subject: &BlendSubject) -> f64 {
+    let farther = (a - subject.position_m)
+        .norm()
+        .max((b - subject.position_m).norm());
+    0.5 * (farther - subject.d_min_m).max(0.0)
+}
+
 /// The site of a repair at offset `s` into interval `k`: the gaps between both spheres'
 /// forbidden intervals of `w` there, each sphere grown by `margin_m` (less where the basis paths
 /// leave less room), nearest the blend `w` that dipped in first; `None` when no gap is left.
@@ -198,16 +209,8 @@ pub(super) fn extra_site(
         .subjects
         .iter()
         .filter_map(|subject| {
-            let farther = (a - subject.position_m)
-                .norm()
-                .max((b - subject.position_m).norm());
-            let room = 0.5 * (farther - subject.d_min_m).max(0.0);
-            forbidden_interval(
-                &a,
-                &b,
-                &subject.position_m,
-                subject.d_min_m + margin_m.min(room),
-            )
+            let radius = subject.d_min_m + margin_m.min(room_m(&a, &b, subject));
+            forbidden_interval(&a, &b, &subject.position_m, radius)
         })
         .collect();
     forbidden.sort_by(|x, y| x.0.total_cmp(&y.0));

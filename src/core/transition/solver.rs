@@ -18,7 +18,7 @@ use crate::core::transition::blend::{
 };
 use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpAnswer, QpFailure};
 use crate::core::transition::sides::{
-    ExtraSite, boxes_for, describe_blocked, extra_site, gap_choices, lower_bound, runs,
+    ExtraSite, boxes_for, describe_blocked, extra_site, gap_choices, lower_bound, room_m, runs,
 };
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
@@ -280,22 +280,14 @@ fn keeps_boxes(
 fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> BlendOutcome {
     let n = problem.samples;
     let h = problem.h();
-    // The most each sphere may grow at each sample: half the clearance the farther basis path
-    // has there (at the ends, half the camera's own clearance), so a shot that stands right at a
-    // sphere, like an over-the-shoulder external, stays feasible.
-    let room_at = |i: usize| -> Vec<f64> {
-        let s = &problem.subjects[i];
+    let room: [Vec<f64>; 2] = problem.subjects.each_ref().map(|subject| {
         (0..=n)
             .map(|k| {
                 let u = problem.u(k);
-                let farther = (paths.a.at(u) - s.position_m)
-                    .norm()
-                    .max((paths.b.at(u) - s.position_m).norm());
-                0.5 * (farther - s.d_min_m).max(0.0)
+                room_m(&paths.a.at(u), &paths.b.at(u), subject)
             })
             .collect()
-    };
-    let room = [room_at(0), room_at(1)];
+    });
     let mut margin_m = PLAN_MARGIN_M;
     let mut sites: Vec<ExtraSite> = Vec::new();
     let mut retried = false;
