@@ -7,6 +7,7 @@
 
 mod shot;
 mod table;
+mod track;
 mod transition;
 
 use std::io::Write;
@@ -17,6 +18,7 @@ use clap::{Parser, Subcommand};
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
 pub use shot::ShotArgs;
+pub use track::TrackArgs;
 pub use transition::TransitionArgs;
 
 /// Director console for autonomous drone cinematography.
@@ -40,6 +42,9 @@ pub enum Command {
     /// Solve one blend problem (--problem), or plan a timed shot-to-shot transition (--scene
     /// --from --to), and print it as JSON.
     Transition(TransitionArgs),
+    /// Track Piksi receivers (--source URL or --config FILE) and print each filtered state as
+    /// JSON, then a summary of the streams.
+    Track(TrackArgs),
 }
 
 /// Why a command failed, by exit status.
@@ -86,6 +91,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
     match args.command {
         Some(Command::Shot(shot_args)) => shot::run(&shot_args, &library, out),
         Some(Command::Transition(t)) => transition::run(&t, &library, out),
+        Some(Command::Track(t)) => track::run(&t, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }
 }

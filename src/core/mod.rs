@@ -4,6 +4,7 @@
 //! takes what it needs as arguments and returns plain data, so the console, the command line,
 //! the tests and the benchmarks all call the very same code.
 
+pub mod attitude;
 pub mod estimation;
 pub mod flight;
 pub mod geometry;

@@ -44,50 +44,146 @@ pub fn type_name(msg: &Sbp) -> String {
         .to_string()
 }
 
-/// Decodes SBP frames from a byte stream, counting as it goes.
-pub struct Decoder<R> {
-    reader: R,
+/// Frames SBP from bytes pushed in as they arrive (a socket read, a datagram), counting as it
+/// goes. Bytes of an incomplete frame wait for the next push.
+#[derive(Debug, Default)]
+pub struct Framer {
     buffer: Vec<u8>,
     start: usize,
-    at_end: bool,
     pub stats: StreamStats,
+    /// Bytes pushed in.
+    pub bytes: u64,
+    /// No more bytes will come: an incomplete frame is junk, and the search goes on past it.
+    ended: bool,
+}
+
+/// What the framer found at the head of its buffer.
+enum Head {
+    Message(Sbp),
+    /// Not enough bytes for the frame yet.
+    Incomplete,
+    /// A byte skipped or a frame dropped: look again.
+    Skipped,
+}
+
+impl Framer {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Add bytes to the buffer.
+    pub fn push(&mut self, bytes: &[u8]) {
+        if self.start > 0 && self.start == self.buffer.len() {
+            self.buffer.clear();
+            self.start = 0;
+        } else if self.start > 4096 {
+            self.buffer.drain(..self.start);
+            self.start = 0;
+        }
+        self.buffer.extend_from_slice(bytes);
+        self.bytes += bytes.len() as u64;
+    }
+
+    /// The next complete message in the buffer, if any.
+    pub fn next_message(&mut self) -> Option<Sbp> {
+        loop {
+            match self.head() {
+                Head::Message(msg) => return Some(msg),
+                Head::Incomplete => return None,
+                Head::Skipped => {}
+            }
+        }
+    }
+
+    /// The stream ended: an incomplete frame left in the buffer is a truncated frame or a false
+    /// preamble, and the messages after it are still decoded by [`Framer::next_message`].
+    pub fn finish(&mut self) {
+        self.ended = true;
+    }
+
+    /// An incomplete frame at the head: wait for more bytes, or after the end skip its preamble.
+    fn incomplete(&mut self) -> Head {
+        if self.ended && self.start < self.buffer.len() {
+            self.skip(1);
+            Head::Skipped
+        } else {
+            Head::Incomplete
+        }
+    }
+
+    fn skip(&mut self, n: usize) {
+        self.start += n;
+        self.stats.skipped_bytes += n as u64;
+    }
+
+    fn head(&mut self) -> Head {
+        let available = &self.buffer[self.start..];
+        let Some(&first) = available.first() else {
+            return Head::Incomplete;
+        };
+        if first != PREAMBLE {
+            // Skip the whole run of junk up to the next preamble at once.
+            let run = available
+                .iter()
+                .position(|&b| b == PREAMBLE)
+                .unwrap_or(available.len());
+            self.skip(run);
+            return Head::Skipped;
+        }
+        if available.len() < HEADER_LEN {
+            return self.incomplete();
+        }
+        let msg_type = u16::from_le_bytes([available[1], available[2]]);
+        let sender_id = u16::from_le_bytes([available[3], available[4]]);
+        let length = usize::from(available[5]);
+        let total = HEADER_LEN + length + CRC_LEN;
+        if available.len() < total {
+            return self.incomplete();
+        }
+        let frame = &available[..total];
+        let crc = crc16::State::<crc16::XMODEM>::calculate(&frame[1..HEADER_LEN + length]);
+        let stated = u16::from_le_bytes([frame[total - 2], frame[total - 1]]);
+        if crc != stated {
+            self.stats.crc_errors += 1;
+            self.skip(1);
+            return Head::Skipped;
+        }
+        let payload = bytes::Bytes::copy_from_slice(&frame[HEADER_LEN..HEADER_LEN + length]);
+        self.start += total;
+        match Sbp::from_parts(msg_type, sender_id, payload) {
+            Ok(msg) => {
+                self.stats.frames += 1;
+                *self.stats.by_type.entry(type_name(&msg)).or_default() += 1;
+                Head::Message(msg)
+            }
+            Err(_) => {
+                self.stats.parse_errors += 1;
+                self.stats.skipped_bytes += total as u64;
+                Head::Skipped
+            }
+        }
+    }
+}
+
+/// Decodes SBP frames from a reader (a file, a blocking socket), counting as it goes. A read
+/// error ends the stream like its end does.
+pub struct Decoder<R> {
+    reader: R,
+    framer: Framer,
+    at_end: bool,
 }
 
 impl<R: Read> Decoder<R> {
     pub fn new(reader: R) -> Self {
         Self {
             reader,
-            buffer: Vec::new(),
-            start: 0,
+            framer: Framer::new(),
             at_end: false,
-            stats: StreamStats::default(),
         }
     }
 
-    /// Make at least `n` bytes available from `start`; false at the end of the stream.
-    fn fill(&mut self, n: usize) -> bool {
-        while self.buffer.len() - self.start < n {
-            if self.at_end {
-                return false;
-            }
-            if self.start > 0 {
-                self.buffer.drain(..self.start);
-                self.start = 0;
-            }
-            let mut chunk = [0u8; 4096];
-            match self.reader.read(&mut chunk) {
-                Ok(0) => self.at_end = true,
-                Ok(got) => self.buffer.extend_from_slice(&chunk[..got]),
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(_) => self.at_end = true,
-            }
-        }
-        true
-    }
-
-    fn skip(&mut self, n: usize) {
-        self.start += n;
-        self.stats.skipped_bytes += n as u64;
+    pub fn stats(&self) -> &StreamStats {
+        &self.framer.stats
     }
 }
 
@@ -96,47 +192,24 @@ impl<R: Read> Iterator for Decoder<R> {
 
     fn next(&mut self) -> Option<Sbp> {
         loop {
-            if !self.fill(1) {
+            if let Some(msg) = self.framer.next_message() {
+                return Some(msg);
+            }
+            if self.at_end {
                 return None;
             }
-            if self.buffer[self.start] != PREAMBLE {
-                self.skip(1);
-                continue;
-            }
-            if !self.fill(HEADER_LEN) {
-                let rest = self.buffer.len() - self.start;
-                self.skip(rest);
-                return None;
-            }
-            let header = &self.buffer[self.start..self.start + HEADER_LEN];
-            let msg_type = u16::from_le_bytes([header[1], header[2]]);
-            let sender_id = u16::from_le_bytes([header[3], header[4]]);
-            let length = usize::from(header[5]);
-            let total = HEADER_LEN + length + CRC_LEN;
-            if !self.fill(total) {
-                let rest = self.buffer.len() - self.start;
-                self.skip(rest);
-                return None;
-            }
-            let frame = &self.buffer[self.start..self.start + total];
-            let crc = crc16::State::<crc16::XMODEM>::calculate(&frame[1..HEADER_LEN + length]);
-            let stated = u16::from_le_bytes([frame[total - 2], frame[total - 1]]);
-            if crc != stated {
-                self.stats.crc_errors += 1;
-                self.skip(1);
-                continue;
-            }
-            let payload = bytes::Bytes::copy_from_slice(&frame[HEADER_LEN..HEADER_LEN + length]);
-            self.start += total;
-            match Sbp::from_parts(msg_type, sender_id, payload) {
-                Ok(msg) => {
-                    self.stats.frames += 1;
-                    *self.stats.by_type.entry(type_name(&msg)).or_default() += 1;
-                    return Some(msg);
+            // An empty buffer or an incomplete frame: read on.
+            let mut chunk = [0u8; 4096];
+            match self.reader.read(&mut chunk) {
+                Ok(0) => {
+                    self.at_end = true;
+                    self.framer.finish();
                 }
+                Ok(got) => self.framer.push(&chunk[..got]),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
                 Err(_) => {
-                    self.stats.parse_errors += 1;
-                    self.stats.skipped_bytes += total as u64;
+                    self.at_end = true;
+                    self.framer.finish();
                 }
             }
         }
@@ -147,7 +220,7 @@ impl<R: Read> Iterator for Decoder<R> {
 pub fn decode_all(reader: impl Read) -> (Vec<Sbp>, StreamStats) {
     let mut decoder = Decoder::new(reader);
     let messages = decoder.by_ref().collect();
-    (messages, decoder.stats)
+    (messages, decoder.framer.stats)
 }
 
 #[cfg(test)]

@@ -1,13 +1,20 @@
 //! Tracking (DESIGN section 8): Piksi SBP streams from the subjects' helmets and the drone.
 //!
-//! Owns: decoding SBP with the `sbp` crate and counting what arrives (frames per type, CRC
-//! failures, parse failures), and turning navigation messages into fixes in the local ENU frame
-//! (fix modes, WGS84 to ENU, nominal accuracies). This is an adapter around the core: it reads bytes and hands
-//! decoded messages on. Filtering, sources, threads and the simulator are still to come
-//! (issue 4).
+//! Owns: decoding SBP (our framing, the `sbp` crate's payloads) with counts; fix modes and WGS84
+//! to ENU; IMU scaling; gathering navigation epochs; and each tracker's estimator (the core's
+//! Kalman and attitude filters fed by the messages). An adapter around the core: bytes and
+//! messages in, tracked states out.
 
 pub mod decode;
+pub mod epoch;
 pub mod fix;
+pub mod imu;
+pub mod service;
+pub mod source;
+pub mod tracker;
 
 pub use decode::{StreamStats, decode_all, type_name};
 pub use fix::{FixMode, GeodeticOrigin, ned_to_enu};
+pub use service::{LinkState, TrackerSnapshot, TrackerSpec, TrackingEvent, TrackingHub, Waker};
+pub use source::{Pace, Source};
+pub use tracker::{TrackedState, Tracker, TrackerSettings};
