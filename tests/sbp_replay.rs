@@ -134,3 +134,79 @@ fn the_static_relay_is_fixed_rtk_throughout_and_both_position_messages_agree() {
     }
     assert!(compared > 600, "{compared} epochs compared");
 }
+
+/// Every state the tracker makes of a recording, with the tracker's counts.
+fn tracked(
+    name: &str,
+) -> (
+    Vec<cinepilot::tracking::TrackedState>,
+    cinepilot::tracking::tracker::TrackerCounts,
+) {
+    use cinepilot::tracking::{Tracker, TrackerSettings};
+    let file = File::open(recording(name)).expect("the recording");
+    let (messages, _) = decode_all(std::io::BufReader::new(file));
+    let mut tracker = Tracker::new(TrackerSettings::named("piksi"));
+    let mut states: Vec<_> = messages.iter().flat_map(|m| tracker.ingest(m)).collect();
+    states.extend(tracker.finish());
+    (states, tracker.counts)
+}
+
+#[test]
+fn the_tracker_follows_the_relay_in_fixed_rtk_from_its_99_km_baseline() {
+    use cinepilot::tracking::{FixMode, GeodeticOrigin};
+    let (states, counts) = tracked("swift-toolbox__piksi-relay-1min.sbp");
+    assert_eq!(states.len(), 661);
+    assert_eq!(counts.position_fixes, 661);
+    // The base station's own messages (sender 0) are not the rover's.
+    assert!(counts.other_sender > 0);
+    assert!(states.iter().all(|s| s.fix == FixMode::Fixed && !s.stale));
+    assert!(states.iter().all(|s| s.gaze.is_none()), "no IMU, no heading");
+    // The filtered positions, from the baseline, stay with the receiver's own LLH positions in
+    // the frame of the first fix (the default origin).
+    let (llh, _) = navigation("swift-toolbox__piksi-relay-1min.sbp");
+    let origin = GeodeticOrigin {
+        lat_deg: llh[0].lat,
+        lon_deg: llh[0].lon,
+        height_m: llh[0].height,
+    };
+    let mut worst = 0.0f64;
+    let mut sum_sq = 0.0;
+    for (state, fix) in states.iter().zip(&llh) {
+        assert!((state.t_s - f64::from(fix.tow) / 1000.0).abs() < 1e-9);
+        let raw = origin.enu_m(fix.lat, fix.lon, fix.height);
+        let d = (state.position_m - raw).norm();
+        worst = worst.max(d);
+        sum_sq += d * d;
+    }
+    // The filter smooths the raw fixes' centimetre noise (the receiver reports 13 cm horizontal
+    // and 29 cm vertical one-sigma accuracy over this long baseline) and strays no further.
+    let rms = (sum_sq / states.len() as f64).sqrt();
+    assert!(rms < 0.03 && worst < 0.1, "filtered vs raw: rms {rms} m, worst {worst} m");
+    let last = states.last().expect("states");
+    assert!(last.sigma_m < 0.1 && last.velocity_m_s.norm() < 0.05, "{last:?}");
+}
+
+#[test]
+fn the_imu_recording_gives_a_stable_orientation_at_rest() {
+    let (states, counts) = tracked("libsbp__filter.sbp");
+    assert_eq!(states.len(), 160);
+    assert!(counts.imu_samples > 1_500, "{counts:?}");
+    // SBAS is below RTK float: every state is marked stale.
+    assert!(states.iter().all(|s| s.stale));
+    let attitudes: Vec<_> = states.iter().filter_map(|s| s.orientation).collect();
+    assert!(attitudes.len() > 140, "{} states with an attitude", attitudes.len());
+    // After a second of settling, the attitude at rest moves less than half a degree (the gyro
+    // bias of ~0.2 deg/s is learnt at rest, so the heading does not wander either).
+    let settled = &attitudes[10..];
+    let reference = settled[0];
+    let worst_deg = settled
+        .iter()
+        .map(|q| (reference.inverse() * q).angle().to_degrees())
+        .fold(0.0, f64::max);
+    assert!(worst_deg < 0.5, "attitude wanders {worst_deg} deg");
+    // Body z points down within a few degrees of the vertical (the unit sits nearly level).
+    let down = reference * nalgebra::Vector3::z();
+    assert!(down.z < -0.99, "{down:?}");
+    // Static and no heading reference: no gaze is claimed.
+    assert!(states.iter().all(|s| s.gaze.is_none()));
+}

@@ -117,6 +117,27 @@ fn states_flow_from_tcp_and_a_silence_is_flagged_right_after_half_a_second() {
 }
 
 #[test]
+fn a_fix_that_drops_below_rtk_float_is_flagged_at_once() {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let hub = tcp_hub(&listener, None);
+    let mut conn = accept(&listener);
+    conn.write_all(&epoch_bytes(400_000, 0)).expect("send");
+    conn.write_all(&sbp_epochs::frames(&sbp_epochs::epoch_in_mode(400_100, 0, 1)))
+        .expect("send");
+    let (from, to) = wait_for(&hub, |e| match e {
+        TrackingEvent::FixChanged { from, to, .. } => Some((*from, *to)),
+        _ => None,
+    });
+    assert_eq!((from, to), (FixMode::Fixed, FixMode::Spp));
+    let state = wait_for(&hub, |e| match e {
+        TrackingEvent::State { state, .. } if state.fix == FixMode::Spp => Some(state.clone()),
+        _ => None,
+    });
+    assert!(state.stale);
+    assert!(hub.snapshot(0).is_stale(Instant::now()));
+}
+
+#[test]
 fn a_dropped_tcp_source_reconnects_and_states_resume() {
     let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
     let hub = tcp_hub(&listener, None);

@@ -15,6 +15,13 @@ pub const HEIGHT_M: f64 = 30.0;
 /// The messages of one fixed-RTK epoch at `tow_ms`, standing at the base station plus
 /// `north_mm` north.
 pub fn epoch(tow_ms: u32, north_mm: i32) -> Vec<Sbp> {
+    epoch_in_mode(tow_ms, north_mm, 4)
+}
+
+/// An epoch whose MSG_POS_LLH has fix mode `llh_mode` (1 SPP, 3 float, 4 fixed, ...); the
+/// baseline is valid in the RTK modes only.
+pub fn epoch_in_mode(tow_ms: u32, north_mm: i32, llh_mode: u8) -> Vec<Sbp> {
+    let baseline_flags = if matches!(llh_mode, 3 | 4) { llh_mode } else { 0 };
     let sender_id = Some(SENDER);
     vec![
         Sbp::MsgGpsTime(MsgGpsTime {
@@ -33,7 +40,7 @@ pub fn epoch(tow_ms: u32, north_mm: i32) -> Vec<Sbp> {
             h_accuracy: 10,
             v_accuracy: 20,
             n_sats: 14,
-            flags: 4,
+            flags: llh_mode,
         }),
         Sbp::MsgVelNed(MsgVelNed {
             sender_id,
@@ -55,14 +62,19 @@ pub fn epoch(tow_ms: u32, north_mm: i32) -> Vec<Sbp> {
             h_accuracy: 10,
             v_accuracy: 20,
             n_sats: 14,
-            flags: 4,
+            flags: baseline_flags,
         }),
     ]
 }
 
 /// The frames of `epoch(tow_ms, north_mm)`, concatenated.
 pub fn epoch_bytes(tow_ms: u32, north_mm: i32) -> Vec<u8> {
-    epoch(tow_ms, north_mm)
+    frames(&epoch(tow_ms, north_mm))
+}
+
+/// Messages as concatenated frames.
+pub fn frames(messages: &[Sbp]) -> Vec<u8> {
+    messages
         .iter()
         .flat_map(|m| sbp::to_vec(m).expect("encodes"))
         .collect()
