@@ -21,11 +21,7 @@ fn track(args: &[&str]) -> (Vec<Value>, Value) {
     let mut all = vec!["track"];
     all.extend_from_slice(args);
     let out = cinepilot(&all);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        text(&out.stderr)
-    );
+    assert!(out.status.success(), "{args:?}: {}", text(&out.stderr));
     let mut lines: Vec<Value> = text(&out.stdout)
         .lines()
         .map(|l| serde_json::from_str(l).expect("every line is JSON"))
@@ -139,7 +135,10 @@ lever_arm_m = [0.0, 0.0, 0.25]
     assert_eq!(states.len(), 661);
     assert!(states.iter().all(|s| s["tracker"] == "Ana"));
     // The head centre is 25 cm below the antenna (body z is down).
-    let up: f64 = states.iter().map(|s| s["position"][2].as_f64().unwrap()).sum::<f64>()
+    let up: f64 = states
+        .iter()
+        .map(|s| s["position"][2].as_f64().unwrap())
+        .sum::<f64>()
         / states.len() as f64;
     assert!((up + 0.25).abs() < 0.05, "mean up {up} m");
     assert_eq!(summary["frames"], 9_739);

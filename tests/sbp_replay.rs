@@ -160,7 +160,10 @@ fn the_tracker_follows_the_relay_in_fixed_rtk_from_its_99_km_baseline() {
     // The base station's own messages (sender 0) are not the rover's.
     assert!(counts.other_sender > 0);
     assert!(states.iter().all(|s| s.fix == FixMode::Fixed && !s.stale));
-    assert!(states.iter().all(|s| s.gaze.is_none()), "no IMU, no heading");
+    assert!(
+        states.iter().all(|s| s.gaze.is_none()),
+        "no IMU, no heading"
+    );
     // The filtered positions, from the baseline, stay with the receiver's own LLH positions in
     // the frame of the first fix (the default origin).
     let (llh, _) = navigation("swift-toolbox__piksi-relay-1min.sbp");
@@ -181,9 +184,15 @@ fn the_tracker_follows_the_relay_in_fixed_rtk_from_its_99_km_baseline() {
     // The filter smooths the raw fixes' centimetre noise (the receiver reports 13 cm horizontal
     // and 29 cm vertical one-sigma accuracy over this long baseline) and strays no further.
     let rms = (sum_sq / states.len() as f64).sqrt();
-    assert!(rms < 0.03 && worst < 0.1, "filtered vs raw: rms {rms} m, worst {worst} m");
+    assert!(
+        rms < 0.03 && worst < 0.1,
+        "filtered vs raw: rms {rms} m, worst {worst} m"
+    );
     let last = states.last().expect("states");
-    assert!(last.sigma_m < 0.1 && last.velocity_m_s.norm() < 0.05, "{last:?}");
+    assert!(
+        last.sigma_m < 0.1 && last.velocity_m_s.norm() < 0.05,
+        "{last:?}"
+    );
 }
 
 #[test]
@@ -194,7 +203,11 @@ fn the_imu_recording_gives_a_stable_orientation_at_rest() {
     // SBAS is below RTK float: every state is marked stale.
     assert!(states.iter().all(|s| s.stale));
     let attitudes: Vec<_> = states.iter().filter_map(|s| s.orientation).collect();
-    assert!(attitudes.len() > 140, "{} states with an attitude", attitudes.len());
+    assert!(
+        attitudes.len() > 140,
+        "{} states with an attitude",
+        attitudes.len()
+    );
     // After a second of settling, the attitude at rest moves less than half a degree (the gyro
     // bias of ~0.2 deg/s is learnt at rest, so the heading does not wander either).
     let settled = &attitudes[10..];

@@ -122,8 +122,10 @@ fn a_fix_that_drops_below_rtk_float_is_flagged_at_once() {
     let hub = tcp_hub(&listener, None);
     let mut conn = accept(&listener);
     conn.write_all(&epoch_bytes(400_000, 0)).expect("send");
-    conn.write_all(&sbp_epochs::frames(&sbp_epochs::epoch_in_mode(400_100, 0, 1)))
-        .expect("send");
+    conn.write_all(&sbp_epochs::frames(&sbp_epochs::epoch_in_mode(
+        400_100, 0, 1,
+    )))
+    .expect("send");
     let (from, to) = wait_for(&hub, |e| match e {
         TrackingEvent::FixChanged { from, to, .. } => Some((*from, *to)),
         _ => None,

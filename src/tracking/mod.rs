@@ -9,12 +9,14 @@ pub mod decode;
 pub mod epoch;
 pub mod fix;
 pub mod imu;
+pub mod scene;
 pub mod service;
 pub mod source;
 pub mod tracker;
 
 pub use decode::{StreamStats, decode_all, type_name};
 pub use fix::{FixMode, GeodeticOrigin, ned_to_enu};
+pub use scene::{UNCERTAINTY_SIGMAS, tracked_subject};
 pub use service::{LinkState, TrackerSnapshot, TrackerSpec, TrackingEvent, TrackingHub, Waker};
 pub use source::{Pace, Source};
 pub use tracker::{TrackedState, Tracker, TrackerSettings};

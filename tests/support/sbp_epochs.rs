@@ -21,7 +21,11 @@ pub fn epoch(tow_ms: u32, north_mm: i32) -> Vec<Sbp> {
 /// An epoch whose MSG_POS_LLH has fix mode `llh_mode` (1 SPP, 3 float, 4 fixed, ...); the
 /// baseline is valid in the RTK modes only.
 pub fn epoch_in_mode(tow_ms: u32, north_mm: i32, llh_mode: u8) -> Vec<Sbp> {
-    let baseline_flags = if matches!(llh_mode, 3 | 4) { llh_mode } else { 0 };
+    let baseline_flags = if matches!(llh_mode, 3 | 4) {
+        llh_mode
+    } else {
+        0
+    };
     let sender_id = Some(SENDER);
     vec![
         Sbp::MsgGpsTime(MsgGpsTime {
