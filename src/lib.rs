@@ -7,6 +7,7 @@
 //! | [`core`] | models, geometry, the normative projection, canonical shot composition, the transition blend problem and its solver, flight limits (differential flatness, vehicle profiles), tracker state estimation (a constant-velocity Kalman filter), timing (easing, duration search, timed trajectories) and whole shot-to-shot plans — pure: no I/O, no clock, no UI | nalgebra, clarabel, serde derives |
 //! | [`files`] | reading scene, blend-problem, shot-library and vehicle-profile files (TOML or JSON), turning every problem into one message naming the file, field and line | `core` |
 //! | [`tracking`] | Piksi SBP streams: our framing (byte-wise resync, as libsbp's reference decoder), payloads parsed by the `sbp` crate, counts per type and of CRC failures (filtering, sources, threads and the simulator follow) | `sbp`, `core` |
+//! | [`sim`] | simulated field hardware on loopback: Piksi trackers (a pure seeded SBP generator with motion scripts, the paper's Table 1 noise and ground truth; a paced UDP emitter thread with run-time control of fix, loss, delay and target) | `tracking`, `core`, `sbp`, `rand` |
 //! | [`cli`] | the `cinepilot` subcommands and their output formats (DESIGN section 7) | `core`, `files` |
 //!
 //! Dependencies point one way: `core` uses nothing else in the crate; adapters (`files`) use
@@ -17,4 +18,5 @@
 pub mod cli;
 pub mod core;
 pub mod files;
+pub mod sim;
 pub mod tracking;

@@ -1,7 +1,7 @@
 //! GNSS fixes from SBP navigation messages: the fix mode in the flags, WGS84 to local ENU (with
 //! `map_3d`), NED to ENU, and each fix mode's nominal accuracy (DESIGN section 8).
 
-use map_3d::{Ellipsoid, geodetic2enu};
+use map_3d::{Ellipsoid, enu2geodetic, geodetic2enu};
 
 use crate::core::geometry::Vec3;
 
@@ -92,6 +92,21 @@ impl GeodeticOrigin {
         );
         Vec3::new(e, n, u)
     }
+
+    /// A point of this origin's ENU frame (metres) in WGS84: `(lat_deg, lon_deg, height_m)`,
+    /// the inverse of [`GeodeticOrigin::enu_m`].
+    pub fn geodetic(&self, enu_m: Vec3) -> (f64, f64, f64) {
+        let (lat_rad, lon_rad, height_m) = enu2geodetic(
+            enu_m.x,
+            enu_m.y,
+            enu_m.z,
+            self.lat_deg.to_radians(),
+            self.lon_deg.to_radians(),
+            self.height_m,
+            Ellipsoid::WGS84,
+        );
+        (lat_rad.to_degrees(), lon_rad.to_degrees(), height_m)
+    }
 }
 
 /// North, east, down to east, north, up.
@@ -119,6 +134,28 @@ mod tests {
         );
         let up = origin.enu_m(37.4275, -122.1697, 40.0);
         assert!((up.z - 10.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn geodetic_inverts_enu_to_a_micrometre() {
+        let origin = GeodeticOrigin {
+            lat_deg: 37.831_231,
+            lon_deg: -122.286_51,
+            height_m: -17.4,
+        };
+        for enu in [
+            Vec3::zeros(),
+            Vec3::new(0.007, -0.004, 1.65),
+            Vec3::new(25.0, -40.0, 3.0),
+            Vec3::new(-1_500.0, 800.0, -20.0),
+        ] {
+            let (lat_deg, lon_deg, height_m) = origin.geodetic(enu);
+            let back = origin.enu_m(lat_deg, lon_deg, height_m);
+            assert!((back - enu).norm() < 1e-6, "{enu:?} -> {back:?}");
+        }
+        let (lat_deg, _, height_m) = origin.geodetic(Vec3::new(0.0, 111.0, 10.0));
+        assert!((lat_deg - origin.lat_deg - 0.001).abs() < 1e-5, "{lat_deg}");
+        assert!((height_m - origin.height_m - 10.0).abs() < 1e-3);
     }
 
     #[test]
