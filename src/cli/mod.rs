@@ -6,6 +6,7 @@
 //! as well as through the real binary.
 
 mod shot;
+mod sim;
 mod table;
 mod track;
 mod transition;
@@ -18,6 +19,7 @@ use clap::{Parser, Subcommand};
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
 pub use shot::ShotArgs;
+pub use sim::SimArgs;
 pub use track::TrackArgs;
 pub use transition::TransitionArgs;
 
@@ -45,6 +47,8 @@ pub enum Command {
     /// Track Piksi receivers (--source URL or --config FILE) and print each filtered state as
     /// JSON, then a summary of the streams.
     Track(TrackArgs),
+    /// Run simulated field hardware on loopback (a Piksi tracker sending SBP over UDP).
+    Sim(SimArgs),
 }
 
 /// Why a command failed, by exit status.
@@ -92,6 +96,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
         Some(Command::Shot(shot_args)) => shot::run(&shot_args, &library, out),
         Some(Command::Transition(t)) => transition::run(&t, &library, out),
         Some(Command::Track(t)) => track::run(&t, out),
+        Some(Command::Sim(s)) => sim::run(&s, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }
 }
