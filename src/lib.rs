@@ -8,6 +8,7 @@
 //! | [`files`] | reading scene, blend-problem, shot-library and vehicle-profile files (TOML or JSON), turning every problem into one message naming the file, field and line | `core` |
 //! | [`tracking`] | Piksi SBP streams: our framing (byte-wise resync, as libsbp's reference decoder), payloads parsed by the `sbp` crate, counts per type and of CRC failures (filtering, sources, threads and the simulator follow) | `sbp`, `core` |
 //! | [`sim`] | simulated field hardware on loopback: Piksi trackers (a pure seeded SBP generator with motion scripts, the paper's Table 1 noise and ground truth; a paced UDP emitter thread with run-time control of fix, loss, delay and target) | `tracking`, `core`, `sbp`, `rand` |
+//! | [`report`] | the paper's evaluations reproduced in simulation on the product's own paths: tracking (Table 1's stationary and loop-closure trials, the world- and screen-space error of shots planned from RTK and conventional estimates), as markdown and CSV tables and PNG plots | `sim`, `tracking`, `core`, `plotters` |
 //! | [`cli`] | the `cinepilot` subcommands and their output formats (DESIGN section 7) | `core`, `files` |
 //!
 //! Dependencies point one way: `core` uses nothing else in the crate; adapters (`files`) use
@@ -18,5 +19,6 @@
 pub mod cli;
 pub mod core;
 pub mod files;
+pub mod report;
 pub mod sim;
 pub mod tracking;

@@ -189,10 +189,15 @@ fn the_tracker_follows_the_relay_in_fixed_rtk_from_its_99_km_baseline() {
         "filtered vs raw: rms {rms} m, worst {worst} m"
     );
     let last = states.last().expect("states");
+    // The published uncertainty is never below the receiver's own figure (29 cm vertical here:
+    // its errors are correlated, so the filter cannot average them away).
+    let (_, baselines) = navigation("swift-toolbox__piksi-relay-1min.sbp");
+    let reported_m = f64::from(baselines.last().expect("baselines").v_accuracy) / 1000.0;
     assert!(
-        last.sigma_m < 0.1 && last.velocity_m_s.norm() < 0.05,
+        last.sigma_m >= reported_m && last.sigma_m < reported_m + 0.01,
         "{last:?}"
     );
+    assert!(last.velocity_m_s.norm() < 0.05, "{last:?}");
 }
 
 #[test]

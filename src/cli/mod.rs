@@ -5,6 +5,7 @@
 //! `files`, calls the pure `core`, and writes to the given writer, so tests can run it in-process
 //! as well as through the real binary.
 
+mod report;
 mod shot;
 mod sim;
 mod table;
@@ -18,6 +19,7 @@ use clap::{Parser, Subcommand};
 
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
+pub use report::{ReportArgs, ReportKind};
 pub use shot::ShotArgs;
 pub use sim::SimArgs;
 pub use track::TrackArgs;
@@ -49,6 +51,9 @@ pub enum Command {
     Track(TrackArgs),
     /// Run simulated field hardware on loopback (a Piksi tracker sending SBP over UDP).
     Sim(SimArgs),
+    /// Reproduce the paper's evaluations in simulation (`report tracking`: Table 1 and the
+    /// screen-space error figure) into --out, printing the tables.
+    Report(ReportArgs),
 }
 
 /// Why a command failed, by exit status.
@@ -97,6 +102,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
         Some(Command::Transition(t)) => transition::run(&t, &library, out),
         Some(Command::Track(t)) => track::run(&t, out),
         Some(Command::Sim(s)) => sim::run(&s, out),
+        Some(Command::Report(r)) => report::run(&r, &library, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }
 }

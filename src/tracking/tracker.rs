@@ -79,7 +79,9 @@ pub struct TrackedState {
     pub velocity_m_s: Vec3,
     /// This epoch's fix mode.
     pub fix: FixMode,
-    /// One-sigma position uncertainty, metres: the filter's largest per-axis sigma plus what an
+    /// One-sigma position uncertainty, metres: the filter's largest per-axis sigma, never less
+    /// than the latest fix's own (receiver errors are correlated over seconds to minutes, so
+    /// the filter cannot average them down as its white-noise model would claim), plus what an
     /// unknown orientation leaves of the lever arm.
     pub sigma_m: f64,
     /// Body to ENU, when known.
@@ -119,6 +121,8 @@ pub struct Tracker {
     week: Option<u16>,
     last_epoch_s: Option<f64>,
     last_fix_s: Option<f64>,
+    /// The largest per-axis sigma of the latest position fix, metres.
+    last_fix_sigma_m: f64,
     notes: Vec<String>,
 }
 
@@ -138,6 +142,7 @@ impl Tracker {
             week: None,
             last_epoch_s: None,
             last_fix_s: None,
+            last_fix_sigma_m: 0.0,
             notes: Vec::new(),
             settings,
         }
@@ -288,9 +293,10 @@ impl Tracker {
             (Some(filter), None) => filter.predict(t),
             (None, None) => return None,
         }
-        if fix.is_some() {
+        if let Some((_, sigma, _)) = &fix {
             self.counts.position_fixes += 1;
             self.last_fix_s = Some(t);
+            self.last_fix_sigma_m = sigma.max();
         }
         let filter = self.filter.as_mut().expect("initialised above");
         if let Some(vel) = &epoch.vel_ned
@@ -302,7 +308,7 @@ impl Tracker {
         }
         let velocity = filter.velocity_m_s();
         let antenna = filter.position_m();
-        let filter_sigma = filter.position_sigma_m();
+        let filter_sigma = filter.position_sigma_m().max(self.last_fix_sigma_m);
         self.heading_from_motion(&velocity, dt);
         let orientation = self.orientation();
         let (offset, lever_sigma) = self.lever_offset(orientation.as_ref());

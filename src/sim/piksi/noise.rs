@@ -19,7 +19,7 @@
 //! | rtk, fixed | 0.017 / 2.4477 = 6.95 mm | 20 mm | 5 s | 2 mm, 4 mm | Table 1; carrier-phase errors of a moving head antenna (multipath, residual atmosphere) decorrelate over seconds; mm-level phase noise on top |
 //! | rtk, float | 0.30 m | 0.45 m | 10 s | 2 cm, 3 cm | DESIGN's nominal float accuracy (not in Table 1); ambiguities wander over seconds |
 //! | rtk, spp | 2.0 m | 3.0 m | 100 s | 10 cm, 15 cm | DESIGN's nominal single point (the receiver alone, no IMU or baro) |
-//! | conventional, spp | 1.68 / 2.4477 = 0.686 m | 0.108 m | 300 s (h), 100 s (v) | 5 cm, 2 cm | Table 1 (GPS+IMU+baro); code-phase errors (ionosphere, ephemeris, clock, multipath) change with the satellite geometry over minutes; the IMU smooths the short-term noise away and the barometer holds the height, drifting with the weather |
+//! | conventional, spp | 1.68 / 2.4477 = 0.686 m | 0.108 m | 60 s (h), 100 s (v) | 5 cm, 2 cm | Table 1 (GPS+IMU+baro); code-phase errors (ionosphere, ephemeris, clock, multipath) change with the satellite geometry over a minute or more: Table 1's loop-closure error, 1.058 m after about a minute's walk, is what a 60 s time constant gives for this sigma (300 s gave half of it); the IMU smooths the short-term noise away and the barometer holds the height, drifting with the weather |
 //!
 //! Velocity errors are white (Doppler): rtk 2 cm/s horizontal and 3 cm/s vertical,
 //! conventional 5 and 8 cm/s.
@@ -116,7 +116,7 @@ impl NoiseProfile {
             fixed: None,
             float: None,
             spp: ModeNoise {
-                horizontal: AxisNoise::with_total(1.68 / CEP95_OVER_SIGMA, 0.05, 300.0),
+                horizontal: AxisNoise::with_total(1.68 / CEP95_OVER_SIGMA, 0.05, 60.0),
                 vertical: AxisNoise::with_total(0.108, 0.02, 100.0),
                 n_sats: 10,
             },

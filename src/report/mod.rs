@@ -1,0 +1,11 @@
+//! Reports: the paper's evaluations reproduced in simulation, as tables (markdown, CSV) and
+//! plots (PNG).
+//!
+//! Owns: [`tracking`], the tracking evaluation (Table 1 and the world- and screen-space error
+//! figure). Each report drives the product's real paths (the simulated receivers' SBP through
+//! the framer and the tracker, shots composed by the core) and compares them with the
+//! simulator's ground truth; it never changes them. Uses `sim`, `tracking`, `core`, and
+//! `plotters` for the figures; the `cli` layer only parses arguments, loads the scene and the
+//! shot library, and names the output folder.
+
+pub mod tracking;
