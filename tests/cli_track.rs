@@ -96,7 +96,7 @@ fn the_imu_recording_agrees_with_the_sbp_crate_and_its_sbas_fix_is_stale() {
 }
 
 #[test]
-fn the_short_recording_reports_its_six_crc_failures() {
+fn the_short_recording_reports_the_reference_decoder_s_nine_crc_failures() {
     let (_, summary) = track(&[
         "--source",
         &recording("libsbp__short.sbp"),
@@ -104,8 +104,14 @@ fn the_short_recording_reports_its_six_crc_failures() {
         "--name",
         "cold",
     ]);
-    assert_eq!(summary["crc_errors"], 6);
-    assert_eq!(summary["by_type"]["MsgPosLlh"], 188);
+    // libsbp's Python framer (sbp 6.5.2) counts 2,382 frames and 9 CRC mismatches.
+    assert_eq!(summary["crc_errors"], 9);
+    assert_eq!(summary["frames"], 2_382);
+    let (frames, counts) = reference_counts("libsbp__short.sbp");
+    assert_eq!(summary["frames"].as_u64(), Some(frames));
+    let by_type: BTreeMap<String, u64> =
+        serde_json::from_value(summary["by_type"].clone()).expect("counts");
+    assert_eq!(by_type, counts);
 }
 
 #[test]

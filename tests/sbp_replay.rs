@@ -42,18 +42,24 @@ fn the_imu_recording_has_its_imu_and_navigation_messages() {
 }
 
 #[test]
-fn the_short_recording_resyncs_over_its_junk_and_counts_six_crc_failures() {
+fn the_short_recording_resyncs_over_its_junk_with_the_reference_decoder_s_counts() {
     let s = stats("libsbp__short.sbp");
-    assert_eq!(s.crc_errors, 6, "{s:?}");
-    // 1.4 kB of zero bytes lead the file; everything else is frames or false preambles.
+    // libsbp's Python framer (sbp 6.5.2) reads 2,382 frames and 9 CRC mismatches, and skips
+    // 1,608 bytes outside any frame; the `sbp` crate's framer agrees.
+    assert_eq!((s.frames, s.crc_errors), (2_382, 9), "{s:?}");
+    // 1.4 kB of zero bytes lead the file; the rest is frames or failed frames.
     assert!(s.skipped_bytes >= 1_400, "{s:?}");
-    // The `sbp` crate's own framer skips a whole false frame after a CRC failure and so loses
-    // the real frames it overlaps; resuming one byte on keeps every one of them.
     let file = File::open(recording("libsbp__short.sbp")).expect("the recording");
-    let crate_frames = sbp::iter_messages(std::io::BufReader::new(file))
-        .filter(|r| r.is_ok())
-        .count() as u64;
-    assert!(s.frames > crate_frames, "{} vs {crate_frames}", s.frames);
+    let mut crate_frames = 0;
+    let mut crate_crc_errors = 0;
+    for r in sbp::iter_messages(std::io::BufReader::new(file)) {
+        match r {
+            Ok(_) => crate_frames += 1,
+            Err(sbp::DeserializeError::CrcError { .. }) => crate_crc_errors += 1,
+            Err(_) => {}
+        }
+    }
+    assert_eq!((s.frames, s.crc_errors), (crate_frames, crate_crc_errors));
 }
 
 /// Every MSG_POS_LLH and MSG_BASELINE_NED of a recording, in order, by time of week (ms).
@@ -227,4 +233,21 @@ fn the_imu_recording_gives_a_stable_orientation_at_rest() {
     assert!(down.z < -0.99, "{down:?}");
     // Static and no heading reference: no gaze is claimed.
     assert!(states.iter().all(|s| s.gaze.is_none()));
+}
+
+#[test]
+fn bytes_per_type_add_up_to_the_file_with_the_skipped_bytes() {
+    for name in [
+        "swift-toolbox__piksi-relay-1min.sbp",
+        "libsbp__filter.sbp",
+        "libsbp__short.sbp",
+    ] {
+        let s = stats(name);
+        let size = std::fs::metadata(recording(name))
+            .expect("the recording")
+            .len();
+        let framed: u64 = s.bytes_by_type.values().sum();
+        assert_eq!(framed + s.skipped_bytes, size, "{name}: {s:?}");
+        assert_eq!(s.bytes_by_type.len(), s.by_type.len());
+    }
 }

@@ -112,6 +112,9 @@ fn add(total: &mut StreamStats, stats: &StreamStats) {
     for (name, n) in &stats.by_type {
         *total.by_type.entry(name.clone()).or_default() += n;
     }
+    for (name, n) in &stats.bytes_by_type {
+        *total.bytes_by_type.entry(name.clone()).or_default() += n;
+    }
 }
 
 /// Say on stderr what the director would see as a warning.

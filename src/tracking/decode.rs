@@ -1,15 +1,19 @@
 //! SBP framing and decoding with counts.
 //!
-//! The framing is ours, so that the resync policy is the one the reference decoder (libsbp's
-//! Python) uses and nothing recorded is lost: find the preamble 0x55, read the header (type,
-//! sender, length), the payload and the CRC-16/XMODEM; on a CRC failure count it and resume one
-//! byte after that preamble (a false preamble inside junk must not swallow the real frame that
-//! follows; the `sbp` crate's own framer skips the whole false frame and lost 13 good frames of
-//! `libsbp__short.sbp`). Payloads are parsed by the `sbp` crate (`Sbp::from_parts`). Every
-//! decoded frame is counted by its message type, named as the crate spells the type
+//! The framing is ours so that bytes can be pushed in as sockets deliver them and every count is
+//! kept. Its policy is the reference decoder's (libsbp's Python framer, which the `sbp` crate's
+//! own framer agrees with): find the preamble 0x55, read the header (type, sender, length), the
+//! payload and the CRC-16/XMODEM; on a CRC failure count it and go on after the whole frame.
+//! Counts therefore match the reference exactly (`libsbp__short.sbp`: 2,382 frames, 9 CRC
+//! failures). Resuming one byte after a failed preamble would recover 13 more frames of that
+//! file, whose junk holds false preambles, but would disagree with every reference decoder; a
+//! genuinely corrupted frame is skipped correctly either way. Payloads are parsed by the `sbp`
+//! crate (`Sbp::from_parts`); a type the crate does not know is passed on as `Sbp::Unknown`.
+//! Every decoded frame is counted by its message type, named as the crate spells the type
 //! (`MsgBaselineNed`).
 
 use std::collections::BTreeMap;
+use std::fmt;
 use std::io::Read;
 
 use sbp::Sbp;
@@ -22,26 +26,48 @@ const CRC_LEN: usize = 2;
 /// What a stream held.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct StreamStats {
-    /// Frames decoded (CRC and parse failures not included).
+    /// Frames with a good CRC, as the reference decoders count them (decoded messages plus
+    /// parse errors).
     pub frames: u64,
     pub crc_errors: u64,
     /// Frames with a good CRC whose payload did not parse as its message type.
     pub parse_errors: u64,
     /// Bytes that belonged to no decoded frame (junk, failed frames, a truncated tail).
     pub skipped_bytes: u64,
-    /// Decoded frames per message type.
+    /// Decoded messages per message type (parse errors are not in it).
     pub by_type: BTreeMap<String, u64>,
+    /// Bytes of the decoded frames per message type (header and CRC included).
+    pub bytes_by_type: BTreeMap<String, u64>,
 }
 
 /// The message's type as the `sbp` crate names it (`MsgBaselineNed`, `MsgPosLlh`, `Unknown`...):
 /// the variant of [`Sbp`] it came in.
+///
+/// That is the leading alphanumeric run of the message's `Debug` text (the derived `Debug` writes
+/// the variant name first); the formatting is stopped right after it, so that a large message
+/// (MSG_OBS, 230 bytes, ~14 observations) is not formatted whole for its name: formatting it
+/// whole cost about 70% of the decoding time.
 pub fn type_name(msg: &Sbp) -> String {
-    let debug = format!("{msg:?}");
-    debug
-        .split(|c: char| !c.is_alphanumeric())
-        .next()
-        .unwrap_or_default()
-        .to_string()
+    /// Keeps the leading alphanumeric run of what is written, then stops the formatting.
+    struct Leading(String);
+    impl fmt::Write for Leading {
+        fn write_str(&mut self, s: &str) -> fmt::Result {
+            match s.find(|c: char| !c.is_alphanumeric()) {
+                Some(end) => {
+                    self.0.push_str(&s[..end]);
+                    Err(fmt::Error)
+                }
+                None => {
+                    self.0.push_str(s);
+                    Ok(())
+                }
+            }
+        }
+    }
+    let mut name = Leading(String::new());
+    // The error is ours: it only says that the name is complete.
+    let _ = fmt::Write::write_fmt(&mut name, format_args!("{msg:?}"));
+    name.0
 }
 
 /// Frames SBP from bytes pushed in as they arrive (a socket read, a datagram), counting as it
@@ -145,15 +171,40 @@ impl Framer {
         let stated = u16::from_le_bytes([frame[total - 2], frame[total - 1]]);
         if crc != stated {
             self.stats.crc_errors += 1;
-            self.skip(1);
+            self.skip(total);
             return Head::Skipped;
         }
-        let payload = bytes::Bytes::copy_from_slice(&frame[HEADER_LEN..HEADER_LEN + length]);
+        // The payload is parsed straight from the buffer (`&[u8]` is a `Buf`): no copy.
+        let payload = &frame[HEADER_LEN..HEADER_LEN + length];
+        let parsed = Sbp::from_parts(msg_type, sender_id, payload).or_else(|e| {
+            if is_known_type(msg_type) {
+                Err(e)
+            } else {
+                // The crate parses an unknown type only from 32 bytes on; it is still a frame.
+                Ok(Sbp::Unknown(sbp::messages::unknown::Unknown {
+                    msg_id: Some(msg_type),
+                    sender_id: Some(sender_id),
+                    payload: payload.to_vec(),
+                }))
+            }
+        });
         self.start += total;
-        match Sbp::from_parts(msg_type, sender_id, payload) {
+        self.stats.frames += 1;
+        match parsed {
             Ok(msg) => {
-                self.stats.frames += 1;
-                *self.stats.by_type.entry(type_name(&msg)).or_default() += 1;
+                let name = type_name(&msg);
+                match self.stats.bytes_by_type.get_mut(&name) {
+                    Some(bytes) => *bytes += total as u64,
+                    None => {
+                        self.stats.bytes_by_type.insert(name.clone(), total as u64);
+                    }
+                }
+                match self.stats.by_type.get_mut(&name) {
+                    Some(count) => *count += 1,
+                    None => {
+                        self.stats.by_type.insert(name, 1);
+                    }
+                }
                 Head::Message(msg)
             }
             Err(_) => {
@@ -163,6 +214,15 @@ impl Framer {
             }
         }
     }
+}
+
+/// Whether the `sbp` crate has a message type for this id (a long enough payload of an unknown
+/// type parses as `Sbp::Unknown`).
+fn is_known_type(msg_type: u16) -> bool {
+    !matches!(
+        Sbp::from_parts(msg_type, 0, &[0u8; 255][..]),
+        Ok(Sbp::Unknown(_))
+    )
 }
 
 /// Decodes SBP frames from a reader (a file, a blocking socket), counting as it goes. A read
@@ -235,7 +295,7 @@ mod tests {
             text: sbp::SbpString::from("hello".to_string()),
         })
         .expect("encodes");
-        let mut stream = vec![0u8, 0x55, 0x55, 1, 2];
+        let mut stream = vec![0u8, 1, 2];
         stream.extend_from_slice(&good);
         let mut flipped = good.clone();
         flipped[8] ^= 0x10;
@@ -244,12 +304,52 @@ mod tests {
         stream.extend_from_slice(&good[..5]);
         let (messages, stats) = decode_all(&stream[..]);
         assert_eq!(messages.len(), 2);
-        assert_eq!(stats.frames, 2);
-        assert!(stats.crc_errors >= 1, "{stats:?}");
+        assert_eq!((stats.frames, stats.crc_errors), (2, 1), "{stats:?}");
         assert_eq!(stats.by_type.get("MsgLog"), Some(&2));
+        // Junk, the flipped frame and the truncated tail are skipped.
+        assert_eq!(stats.skipped_bytes, 3 + good.len() as u64 + 5);
+        // As in the reference decoders, a false preamble whose frame fails its CRC is skipped
+        // whole, with whatever it overlaps.
+        let mut false_start = vec![0x55u8, 0x55, 1, 2];
+        false_start.extend_from_slice(&good);
+        false_start.extend_from_slice(&good);
+        let (messages, stats) = decode_all(&false_start[..]);
+        assert_eq!((stats.crc_errors, messages.len()), (1, 1), "{stats:?}");
         // Every prefix of the stream decodes without panicking.
         for end in 0..stream.len() {
             let _ = decode_all(&stream[..end]);
         }
+    }
+
+    #[test]
+    fn type_names_are_the_leading_word_of_the_whole_debug_text() {
+        let whole = |msg: &Sbp| {
+            format!("{msg:?}")
+                .split(|c: char| !c.is_alphanumeric())
+                .next()
+                .unwrap_or_default()
+                .to_string()
+        };
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/sbp");
+        let mut seen = 0;
+        for file in [
+            "swift-toolbox__piksi-relay-1min.sbp",
+            "libsbp__filter.sbp",
+            "libsbp__short.sbp",
+        ] {
+            let bytes = std::fs::read(dir.join(file)).expect("the recording");
+            let (messages, stats) = decode_all(&bytes[..]);
+            for msg in &messages {
+                assert_eq!(type_name(msg), whole(msg));
+            }
+            assert_eq!(stats.by_type.values().sum::<u64>(), stats.frames, "{file}");
+            seen += messages.len();
+        }
+        assert!(seen > 10_000);
+        // (The crate parses an unknown type only if its payload is at least
+        // `size_of::<Unknown>()`, 32 bytes, long; shorter ones are parse errors.)
+        let unknown = Sbp::from_parts(0x1234, 1, &[7u8; 40][..]).expect("parses");
+        assert!(matches!(unknown, Sbp::Unknown(_)), "{unknown:?}");
+        assert_eq!(type_name(&unknown), "Unknown");
     }
 }
