@@ -1,11 +1,24 @@
 //! The vehicle link (DESIGN section 9): MAVLink 2 to an ArduCopter vehicle (the 3DR Solo, or
 //! ArduCopter's SITL) with the `mavlink` crate's ardupilotmega dialect.
 //!
-//! Owns, so far: framing inbound bytes with counts (`frame`) and telemetry logs (`tlog`).
-//! Connection, vehicle state, commands, setpoint streaming and abort-and-hold follow (issue 5).
+//! Owns: connection strings and sockets (`connection`), framing inbound bytes with counts
+//! (`frame`), telemetry logs (`tlog`), the vehicle's state from its telemetry (`vehicle`),
+//! trajectory samples as setpoints (`setpoint`), and the live session: reader, heartbeat,
+//! commands retried until acknowledged, mode changes confirmed by the heartbeat, parameters
+//! confirmed by PARAM_VALUE, and BRAKE (`session`); streaming a timed trajectory at a steady
+//! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`).
 
+pub mod connection;
 pub mod frame;
+pub mod session;
+pub mod setpoint;
+pub mod stream;
 pub mod tlog;
+pub mod vehicle;
 
+pub use connection::LinkUrl;
 pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
+pub use session::{LinkError, LinkEvent, Session, SessionSettings};
+pub use stream::{AbortHandle, Guard, Stream, StreamReport, StreamSettings, abort_and_hold};
 pub use tlog::{TlogCounts, TlogRecord, TlogWriter, read_tlog};
+pub use vehicle::{CopterMode, VehicleState};

@@ -1,0 +1,483 @@
+//! A live MAVLink session with one vehicle: the reader thread (framing, the `.tlog`, the vehicle
+//! state, the link watchdog), the ground-station heartbeat at 1 Hz, commands retried until
+//! acknowledged, and abort-and-hold.
+//!
+//! Every frame in and out goes to the session's `.tlog`. Sends are never queued: any thread may
+//! send at once through the shared socket, which is what lets abort-and-hold overtake a
+//! setpoint stream.
+
+use std::io;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use arc_swap::ArcSwap;
+use crossbeam_channel::{Receiver, Sender};
+use mavlink::MavHeader;
+use mavlink::dialects::ardupilotmega::{
+    COMMAND_LONG_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavParamType,
+    MavResult, MavState, MavType, PARAM_SET_DATA,
+};
+
+use crate::link::connection::{LinkUrl, Transport, is_timeout};
+use crate::link::frame::{LinkStats, MavFramer, encode_v2};
+use crate::link::setpoint::Target;
+use crate::link::tlog::TlogWriter;
+use crate::link::vehicle::{CopterMode, VehicleState};
+
+/// No vehicle heartbeat for this long: the link is lost.
+pub const LINK_LOST_AFTER: Duration = Duration::from_secs(2);
+/// A command is re-sent this often until acknowledged.
+const RETRY_EVERY: Duration = Duration::from_millis(250);
+/// Abort-and-hold re-sends the mode change this often until the heartbeat shows it.
+const ABORT_RETRY_EVERY: Duration = Duration::from_millis(50);
+
+/// How to open a session.
+#[derive(Clone, Debug)]
+pub struct SessionSettings {
+    pub url: LinkUrl,
+    /// The ground station's identity (MAVProxy and QGroundControl use 255).
+    pub gcs_system_id: u8,
+    pub gcs_component_id: u8,
+    pub vehicle: Target,
+    /// Where the session's `.tlog` goes; `None` records nothing.
+    pub tlog_dir: Option<PathBuf>,
+}
+
+impl SessionSettings {
+    pub fn new(url: LinkUrl) -> Self {
+        Self {
+            url,
+            gcs_system_id: 255,
+            gcs_component_id: 190,
+            vehicle: Target {
+                system_id: 1,
+                component_id: 1,
+            },
+            tlog_dir: None,
+        }
+    }
+}
+
+/// What happened on the link, in order.
+#[derive(Clone, Debug)]
+pub enum LinkEvent {
+    /// The first heartbeat, or the first after a loss.
+    Connected,
+    /// No heartbeat for [`LINK_LOST_AFTER`].
+    Lost,
+    ModeChanged {
+        from: Option<CopterMode>,
+        to: CopterMode,
+    },
+    StatusText(String),
+    Ack {
+        command: MavCmd,
+        result: MavResult,
+    },
+}
+
+/// Why a director action failed.
+#[derive(Debug, thiserror::Error)]
+pub enum LinkError {
+    #[error("cannot send to the vehicle: {0}")]
+    Io(#[from] io::Error),
+    #[error("{what}: no answer from the vehicle within {timeout_s:.1} s")]
+    Timeout { what: String, timeout_s: f64 },
+    #[error("{what}: the vehicle refused ({result:?})")]
+    Refused { what: String, result: MavResult },
+}
+
+struct Shared {
+    settings: SessionSettings,
+    transport: Transport,
+    sequence: AtomicU8,
+    tlog: Mutex<Option<TlogWriter>>,
+    state: ArcSwap<VehicleState>,
+    stats: ArcSwap<LinkStats>,
+    stop: AtomicBool,
+    events: Sender<LinkEvent>,
+    started: Instant,
+}
+
+impl Shared {
+    fn send(&self, message: &MavMessage) -> io::Result<()> {
+        let header = MavHeader {
+            system_id: u32::from(self.settings.gcs_system_id),
+            component_id: self.settings.gcs_component_id,
+            sequence: self.sequence.fetch_add(1, Ordering::Relaxed),
+        };
+        let bytes = encode_v2(header, message);
+        self.transport.send(&bytes)?;
+        self.record(&bytes);
+        Ok(())
+    }
+
+    fn record(&self, bytes: &[u8]) {
+        if let Some(tlog) = self.tlog.lock().unwrap_or_else(|e| e.into_inner()).as_mut() {
+            // A full disk must not stop the link; the count shows the loss.
+            let _ = tlog.write_frame(bytes);
+        }
+    }
+}
+
+/// A running session.
+pub struct Session {
+    shared: Arc<Shared>,
+    events: Receiver<LinkEvent>,
+    threads: Vec<JoinHandle<()>>,
+}
+
+impl Session {
+    /// Open the link, start the reader and the heartbeat.
+    pub fn open(settings: SessionSettings) -> io::Result<Session> {
+        let transport = settings.url.open()?;
+        let tlog = match &settings.tlog_dir {
+            Some(dir) => Some(TlogWriter::create_in(dir)?),
+            None => None,
+        };
+        let (sender, events) = crossbeam_channel::unbounded();
+        let shared = Arc::new(Shared {
+            settings,
+            transport,
+            sequence: AtomicU8::new(0),
+            tlog: Mutex::new(tlog),
+            state: ArcSwap::from_pointee(VehicleState::default()),
+            stats: ArcSwap::from_pointee(LinkStats::default()),
+            stop: AtomicBool::new(false),
+            events: sender,
+            started: Instant::now(),
+        });
+        let reader = {
+            let shared = shared.clone();
+            std::thread::Builder::new()
+                .name("link-reader".into())
+                .spawn(move || read_loop(&shared))?
+        };
+        let heartbeat = {
+            let shared = shared.clone();
+            std::thread::Builder::new()
+                .name("link-heartbeat".into())
+                .spawn(move || heartbeat_loop(&shared))?
+        };
+        Ok(Session {
+            shared,
+            events,
+            threads: vec![reader, heartbeat],
+        })
+    }
+
+    /// The latest vehicle state (wait-free).
+    pub fn state(&self) -> Arc<VehicleState> {
+        self.shared.state.load_full()
+    }
+
+    pub fn stats(&self) -> Arc<LinkStats> {
+        self.shared.stats.load_full()
+    }
+
+    pub fn events(&self) -> &Receiver<LinkEvent> {
+        &self.events
+    }
+
+    /// The `.tlog` being written, if any.
+    pub fn tlog_path(&self) -> Option<PathBuf> {
+        let tlog = self.shared.tlog.lock().unwrap_or_else(|e| e.into_inner());
+        tlog.as_ref().map(|t| t.path().to_owned())
+    }
+
+    pub fn vehicle(&self) -> Target {
+        self.shared.settings.vehicle
+    }
+
+    /// Milliseconds since the session started (setpoints' `time_boot_ms`).
+    pub fn uptime_ms(&self) -> u32 {
+        self.shared.started.elapsed().as_millis() as u32
+    }
+
+    /// Send a message now.
+    pub fn send(&self, message: &MavMessage) -> io::Result<()> {
+        self.shared.send(message)
+    }
+
+    /// Wait until the vehicle's heartbeat has been heard.
+    pub fn wait_for_heartbeat(&self, timeout: Duration) -> Result<(), LinkError> {
+        self.wait_until("waiting for the vehicle's heartbeat", timeout, || {
+            self.state().heartbeat.is_some()
+        })
+    }
+
+    fn wait_until(
+        &self,
+        what: &str,
+        timeout: Duration,
+        mut done: impl FnMut() -> bool,
+    ) -> Result<(), LinkError> {
+        let until = Instant::now() + timeout;
+        while Instant::now() < until {
+            if done() {
+                return Ok(());
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        Err(LinkError::Timeout {
+            what: what.to_string(),
+            timeout_s: timeout.as_secs_f64(),
+        })
+    }
+
+    /// Send a COMMAND_LONG, re-sent until its COMMAND_ACK arrives; the vehicle's answer.
+    pub fn command(
+        &self,
+        what: &str,
+        command: MavCmd,
+        params: [f32; 7],
+        timeout: Duration,
+    ) -> Result<(), LinkError> {
+        let target = self.vehicle();
+        let sent_at = Instant::now();
+        let until = sent_at + timeout;
+        let mut confirmation = 0u8;
+        while Instant::now() < until {
+            self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                param1: params[0],
+                param2: params[1],
+                param3: params[2],
+                param4: params[3],
+                param5: params[4],
+                param6: params[5],
+                param7: params[6],
+                command,
+                target_system: target.system_id,
+                target_component: target.component_id,
+                confirmation,
+            }))?;
+            confirmation = confirmation.saturating_add(1);
+            let retry_at = Instant::now() + RETRY_EVERY;
+            while Instant::now() < retry_at.min(until) {
+                if let Some(ack) = self.state().last_ack
+                    && ack.at >= sent_at
+                    && ack.value.command == command
+                {
+                    return match ack.value.result {
+                        MavResult::MAV_RESULT_ACCEPTED | MavResult::MAV_RESULT_IN_PROGRESS => {
+                            Ok(())
+                        }
+                        result => Err(LinkError::Refused {
+                            what: what.to_string(),
+                            result,
+                        }),
+                    };
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        }
+        Err(LinkError::Timeout {
+            what: what.to_string(),
+            timeout_s: timeout.as_secs_f64(),
+        })
+    }
+
+    /// Change the flight mode, re-sent until the heartbeat shows it; how long that took.
+    pub fn set_mode(&self, mode: CopterMode, timeout: Duration) -> Result<Duration, LinkError> {
+        self.mode_until_confirmed(mode, timeout, RETRY_EVERY)
+    }
+
+    fn mode_until_confirmed(
+        &self,
+        mode: CopterMode,
+        timeout: Duration,
+        every: Duration,
+    ) -> Result<Duration, LinkError> {
+        let target = self.vehicle();
+        let started = Instant::now();
+        let until = started + timeout;
+        while Instant::now() < until {
+            // MAV_CMD_DO_SET_MODE, param1 = custom mode enabled, param2 = the ArduCopter mode
+            // (the SET_MODE message is deprecated in MAVLink).
+            self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                param1: 1.0,
+                param2: mode.custom() as f32,
+                param3: 0.0,
+                param4: 0.0,
+                param5: 0.0,
+                param6: 0.0,
+                param7: 0.0,
+                command: MavCmd::MAV_CMD_DO_SET_MODE,
+                target_system: target.system_id,
+                target_component: target.component_id,
+                confirmation: 0,
+            }))?;
+            let retry_at = Instant::now() + every;
+            while Instant::now() < retry_at.min(until) {
+                if let Some(h) = self.state().heartbeat
+                    && h.at >= started
+                    && h.value.mode == mode
+                {
+                    return Ok(started.elapsed());
+                }
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+        Err(LinkError::Timeout {
+            what: format!("switching to {mode:?}"),
+            timeout_s: timeout.as_secs_f64(),
+        })
+    }
+
+    /// Abort-and-hold's vehicle half: BRAKE, re-sent until the heartbeat confirms it. (The
+    /// caller stops any stream first: see `stream::Streamer::abort`.) Returns the time to the
+    /// confirmation.
+    pub fn brake(&self, timeout: Duration) -> Result<Duration, LinkError> {
+        self.mode_until_confirmed(CopterMode::Brake, timeout, ABORT_RETRY_EVERY)
+    }
+
+    /// Set a parameter, confirmed by its PARAM_VALUE.
+    pub fn set_param(&self, name: &str, value: f32, timeout: Duration) -> Result<(), LinkError> {
+        let target = self.vehicle();
+        let mut id = [0u8; 16];
+        id[..name.len().min(16)].copy_from_slice(&name.as_bytes()[..name.len().min(16)]);
+        let started = Instant::now();
+        let until = started + timeout;
+        while Instant::now() < until {
+            self.send(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+                param_value: value,
+                target_system: target.system_id,
+                target_component: target.component_id,
+                param_id: id.into(),
+                param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+            }))?;
+            let retry_at = Instant::now() + RETRY_EVERY;
+            while Instant::now() < retry_at.min(until) {
+                if let Some(p) = &self.state().last_param
+                    && p.at >= started
+                    && p.value.0 == name
+                    && (p.value.1 - value).abs() <= 1e-6 * value.abs().max(1.0)
+                {
+                    return Ok(());
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        }
+        Err(LinkError::Timeout {
+            what: format!("setting {name} to {value}"),
+            timeout_s: timeout.as_secs_f64(),
+        })
+    }
+
+    /// Stop the threads and flush the `.tlog`.
+    pub fn close(&mut self) {
+        self.shared.stop.store(true, Ordering::SeqCst);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+        if let Some(tlog) = self
+            .shared
+            .tlog
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_mut()
+        {
+            let _ = tlog.flush();
+        }
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        self.close();
+    }
+}
+
+fn read_loop(shared: &Shared) {
+    let mut framer = MavFramer::new();
+    let mut buffer = vec![0u8; 4096];
+    let mut lost = true;
+    let vehicle = shared.settings.vehicle;
+    while !shared.stop.load(Ordering::SeqCst) {
+        match shared.transport.recv(&mut buffer) {
+            Ok(0) => {}
+            Ok(n) => framer.push(&buffer[..n]),
+            Err(e) if is_timeout(&e) => {}
+            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        }
+        let mut changed = false;
+        let mut state = (*shared.state.load_full()).clone();
+        while let Some(frame) = framer.next_frame() {
+            shared.record(&frame.bytes);
+            let from_vehicle = frame.header.system_id == u32::from(vehicle.system_id);
+            if !from_vehicle {
+                continue;
+            }
+            let before = state.mode();
+            state.update(&frame.message, Instant::now());
+            changed = true;
+            match &frame.message {
+                MavMessage::HEARTBEAT(_) if frame.header.component_id == vehicle.component_id => {
+                    if lost {
+                        lost = false;
+                        let _ = shared.events.send(LinkEvent::Connected);
+                    }
+                    if let Some(to) = state.mode()
+                        && before != Some(to)
+                    {
+                        let _ = shared
+                            .events
+                            .send(LinkEvent::ModeChanged { from: before, to });
+                    }
+                }
+                MavMessage::STATUSTEXT(_) => {
+                    if let Some(t) = state.status_texts.last() {
+                        let _ = shared.events.send(LinkEvent::StatusText(t.value.clone()));
+                    }
+                }
+                MavMessage::COMMAND_ACK(a) => {
+                    let _ = shared.events.send(LinkEvent::Ack {
+                        command: a.command,
+                        result: a.result,
+                    });
+                }
+                _ => {}
+            }
+        }
+        if changed {
+            shared.state.store(Arc::new(state));
+        }
+        shared.stats.store(Arc::new(framer.stats.clone()));
+        let age = shared.state.load().heartbeat.map(|h| h.at.elapsed());
+        if !lost && age.is_some_and(|a| a > LINK_LOST_AFTER) {
+            lost = true;
+            let _ = shared.events.send(LinkEvent::Lost);
+        }
+    }
+}
+
+fn heartbeat_loop(shared: &Shared) {
+    let heartbeat = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: MavType::MAV_TYPE_GCS,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: MavModeFlag::empty(),
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    });
+    let mut next = Instant::now();
+    while !shared.stop.load(Ordering::SeqCst) {
+        if Instant::now() >= next {
+            // A udpin link cannot send before the vehicle has been heard: not an error.
+            let _ = shared.send(&heartbeat);
+            if let Some(tlog) = shared
+                .tlog
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .as_mut()
+            {
+                let _ = tlog.tick();
+            }
+            next += Duration::from_secs(1);
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

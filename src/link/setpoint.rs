@@ -1,0 +1,138 @@
+//! Trajectory samples as ArduCopter setpoints (DESIGN section 9): the world is ENU around the
+//! base station; MAVLink wants WGS84 with altitude relative to home, NED velocities and
+//! accelerations, and yaw clockwise from north. Pure: no I/O.
+//!
+//! Position: SET_POSITION_TARGET_GLOBAL_INT in MAV_FRAME_GLOBAL_RELATIVE_ALT_INT with position,
+//! velocity and acceleration feed-forward, yaw and yaw rate all used (type_mask 0). Gimbal
+//! pitch: GIMBAL_MANAGER_SET_PITCHYAW (gimbal protocol v2) or COMMAND_LONG
+//! MAV_CMD_DO_MOUNT_CONTROL (older firmware, the Solo's gimbal), never the old MOUNT_CONTROL
+//! message, which current ArduCopter ignores.
+
+// MAV_MOUNT_MODE is deprecated in MAVLink but is MAV_CMD_DO_MOUNT_CONTROL's mode parameter.
+#[allow(deprecated)]
+use mavlink::dialects::ardupilotmega::{
+    COMMAND_LONG_DATA, GIMBAL_MANAGER_SET_PITCHYAW_DATA, GimbalManagerFlags, MavCmd, MavFrame,
+    MavMessage, MavMountMode, PositionTargetTypemask, SET_POSITION_TARGET_GLOBAL_INT_DATA,
+};
+
+use crate::core::geometry::Vec3;
+use crate::core::timing::TrajectorySample;
+use crate::tracking::GeodeticOrigin;
+
+/// How the gimbal is commanded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GimbalCommand {
+    ManagerV2,
+    MountControl,
+}
+
+/// Where the ENU world sits for the vehicle: the base station (the ENU origin) and home (the
+/// point relative altitudes are measured from), both in ENU metres via the origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldFrame {
+    pub origin: GeodeticOrigin,
+    /// Home in ENU metres (its up component is the zero of relative altitude).
+    pub home_m: Vec3,
+}
+
+/// Who the setpoints are for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Target {
+    pub system_id: u8,
+    pub component_id: u8,
+}
+
+/// ENU yaw (counter-clockwise from east) as MAVLink yaw (clockwise from north), radians in
+/// (-pi, pi].
+pub fn ned_yaw_rad(enu_yaw_rad: f64) -> f64 {
+    crate::core::attitude::wrap_pi(std::f64::consts::FRAC_PI_2 - enu_yaw_rad)
+}
+
+/// ENU to NED components.
+pub fn enu_to_ned(v: &Vec3) -> [f32; 3] {
+    [v.y as f32, v.x as f32, -v.z as f32]
+}
+
+/// The position setpoint for one sample; `boot_ms` is the time since the link started.
+// MAV_FRAME_GLOBAL_RELATIVE_ALT_INT is what ArduCopter's GUIDED mode documents for this message.
+#[allow(deprecated)]
+pub fn position_target(
+    sample: &TrajectorySample,
+    world: &WorldFrame,
+    target: Target,
+    boot_ms: u32,
+) -> MavMessage {
+    let (lat_deg, lon_deg, _) = world.origin.geodetic(sample.look_from_m);
+    let [vx, vy, vz] = enu_to_ned(&sample.velocity_m_s);
+    let [afx, afy, afz] = enu_to_ned(&sample.acceleration_m_s2);
+    MavMessage::SET_POSITION_TARGET_GLOBAL_INT(SET_POSITION_TARGET_GLOBAL_INT_DATA {
+        time_boot_ms: boot_ms,
+        lat_int: (lat_deg * 1e7).round() as i32,
+        lon_int: (lon_deg * 1e7).round() as i32,
+        alt: (sample.look_from_m.z - world.home_m.z) as f32,
+        vx,
+        vy,
+        vz,
+        afx,
+        afy,
+        afz,
+        yaw: ned_yaw_rad(sample.yaw_rad) as f32,
+        yaw_rate: -sample.yaw_rate_rad_s as f32,
+        type_mask: PositionTargetTypemask::empty(),
+        target_system: target.system_id,
+        target_component: target.component_id,
+        coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+    })
+}
+
+/// The gimbal command for one sample (pitch only: the vehicle's yaw points the camera).
+// MAV_CMD_DO_MOUNT_CONTROL is deprecated in MAVLink but is what older firmware (the Solo's
+// gimbal) understands.
+#[allow(deprecated)]
+pub fn gimbal_target(
+    sample: &TrajectorySample,
+    command: GimbalCommand,
+    target: Target,
+) -> MavMessage {
+    match command {
+        GimbalCommand::ManagerV2 => {
+            MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(GIMBAL_MANAGER_SET_PITCHYAW_DATA {
+                // Yaw follows the vehicle (not locked to north): only the pitch is commanded.
+                flags: GimbalManagerFlags::empty(),
+                pitch: sample.gimbal_pitch_rad as f32,
+                yaw: f32::NAN,
+                pitch_rate: f32::NAN,
+                yaw_rate: f32::NAN,
+                target_system: target.system_id,
+                target_component: target.component_id,
+                gimbal_device_id: 0,
+            })
+        }
+        GimbalCommand::MountControl => MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            param1: sample.gimbal_pitch_rad.to_degrees() as f32,
+            param2: 0.0,
+            param3: 0.0,
+            param4: 0.0,
+            param5: 0.0,
+            param6: 0.0,
+            param7: MavMountMode::MAV_MOUNT_MODE_MAVLINK_TARGETING as u8 as f32,
+            command: MavCmd::MAV_CMD_DO_MOUNT_CONTROL,
+            target_system: target.system_id,
+            target_component: target.component_id,
+            confirmation: 0,
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn yaw_and_axes_convert_to_ned() {
+        // Facing east is ENU yaw 0 and NED yaw pi/2; facing north is ENU pi/2, NED 0.
+        assert!((ned_yaw_rad(0.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert!(ned_yaw_rad(std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(enu_to_ned(&Vec3::new(1.0, 2.0, 3.0)), [2.0, 1.0, -3.0]);
+    }
+}
