@@ -367,6 +367,100 @@ impl Session {
         })
     }
 
+    /// Ask for the telemetry the console uses at the rates it needs: MAV_CMD_SET_MESSAGE_INTERVAL
+    /// per message, or, where the vehicle refuses or ignores it (older firmware such as the
+    /// Solo's), REQUEST_DATA_STREAM for all streams at 10 Hz.
+    // REQUEST_DATA_STREAM is deprecated in MAVLink and still what older ArduCopter needs.
+    #[allow(deprecated)]
+    pub fn request_telemetry(&self) -> Result<(), LinkError> {
+        const WANTED: [(u32, f64); 9] = [
+            (33, 10.0), // GLOBAL_POSITION_INT
+            (32, 10.0), // LOCAL_POSITION_NED
+            (30, 10.0), // ATTITUDE
+            (1, 2.0),   // SYS_STATUS
+            (147, 1.0), // BATTERY_STATUS
+            (24, 2.0),  // GPS_RAW_INT
+            (242, 0.5), // HOME_POSITION
+            (193, 2.0), // EKF_STATUS_REPORT
+            (285, 5.0), // GIMBAL_DEVICE_ATTITUDE_STATUS
+        ];
+        let mut refused = false;
+        for (id, rate_hz) in WANTED {
+            let params = [id as f32, (1e6 / rate_hz) as f32, 0.0, 0.0, 0.0, 0.0, 0.0];
+            let what = format!("message {id} at {rate_hz} Hz");
+            match self.command(
+                &what,
+                MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+                params,
+                Duration::from_secs(1),
+            ) {
+                Ok(()) => {}
+                Err(LinkError::Io(e)) => return Err(LinkError::Io(e)),
+                Err(_) => refused = true,
+            }
+        }
+        if refused {
+            let target = self.vehicle();
+            self.send(&MavMessage::REQUEST_DATA_STREAM(
+                mavlink::dialects::ardupilotmega::REQUEST_DATA_STREAM_DATA {
+                    req_message_rate: 10,
+                    target_system: target.system_id,
+                    target_component: target.component_id,
+                    req_stream_id:
+                        mavlink::dialects::ardupilotmega::MavDataStream::MAV_DATA_STREAM_ALL,
+                    start_stop: 1,
+                },
+            ))?;
+        }
+        Ok(())
+    }
+
+    /// Set GUID_TIMEOUT to the profile's value, confirmed by PARAM_VALUE: how long the vehicle
+    /// flies on at the last velocity when setpoints stop.
+    pub fn configure_guided_timeout(&self, timeout_s: f64) -> Result<(), LinkError> {
+        self.set_param("GUID_TIMEOUT", timeout_s as f32, Duration::from_secs(5))
+    }
+
+    /// Arm, explicitly (the console never arms by itself).
+    pub fn arm(&self) -> Result<(), LinkError> {
+        let params = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        self.command(
+            "arming",
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            params,
+            Duration::from_secs(5),
+        )
+    }
+
+    /// GUIDED, arm, and take off to `height_m` above home; returns when the vehicle is within
+    /// 0.3 m of the height or `timeout` passes.
+    pub fn take_off(&self, height_m: f64, timeout: Duration) -> Result<(), LinkError> {
+        self.set_mode(CopterMode::Guided, Duration::from_secs(5))?;
+        self.arm()?;
+        let params = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, height_m as f32];
+        self.command(
+            "take-off",
+            MavCmd::MAV_CMD_NAV_TAKEOFF,
+            params,
+            Duration::from_secs(5),
+        )?;
+        self.wait_until("climbing to the take-off height", timeout, || {
+            self.state()
+                .position
+                .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
+        })
+    }
+
+    /// Land where the vehicle is (LAND mode), confirmed by the heartbeat.
+    pub fn land(&self) -> Result<Duration, LinkError> {
+        self.set_mode(CopterMode::Land, Duration::from_secs(5))
+    }
+
+    /// Return to launch (RTL mode), confirmed by the heartbeat.
+    pub fn return_to_launch(&self) -> Result<Duration, LinkError> {
+        self.set_mode(CopterMode::Rtl, Duration::from_secs(5))
+    }
+
     /// Stop the threads and flush the `.tlog`.
     pub fn close(&mut self) {
         self.shared.stop.store(true, Ordering::SeqCst);
