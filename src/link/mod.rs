@@ -6,12 +6,14 @@
 //! trajectory samples as setpoints (`setpoint`), and the live session: reader, heartbeat,
 //! commands retried until acknowledged, mode changes confirmed by the heartbeat, parameters
 //! confirmed by PARAM_VALUE, and BRAKE (`session`); streaming a timed trajectory at a steady
-//! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`).
+//! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`); MAVLink 2
+//! signing (`signing`).
 
 pub mod connection;
 pub mod frame;
 pub mod session;
 pub mod setpoint;
+pub mod signing;
 pub mod stream;
 pub mod tlog;
 pub mod vehicle;

@@ -15,15 +15,16 @@ use std::time::{Duration, Instant};
 
 use arc_swap::ArcSwap;
 use crossbeam_channel::{Receiver, Sender};
-use mavlink::MavHeader;
 use mavlink::dialects::ardupilotmega::{
     COMMAND_LONG_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavParamType,
     MavResult, MavState, MavType, PARAM_SET_DATA,
 };
+use mavlink::{MavHeader, SigningData};
 
 use crate::link::connection::{LinkUrl, Transport, is_timeout};
 use crate::link::frame::{LinkStats, MavFramer, encode_v2};
 use crate::link::setpoint::Target;
+use crate::link::signing::{Signing, raw_of};
 use crate::link::tlog::TlogWriter;
 use crate::link::vehicle::{CopterMode, VehicleState};
 
@@ -44,6 +45,8 @@ pub struct SessionSettings {
     pub vehicle: Target,
     /// Where the session's `.tlog` goes; `None` records nothing.
     pub tlog_dir: Option<PathBuf>,
+    /// MAVLink 2 signing, when the vehicle has been given a key.
+    pub signing: Option<Signing>,
 }
 
 impl SessionSettings {
@@ -57,8 +60,20 @@ impl SessionSettings {
                 component_id: 1,
             },
             tlog_dir: None,
+            signing: None,
         }
     }
+}
+
+/// What signing saw on the inbound path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SigningCounts {
+    /// Frames whose signature verified.
+    pub verified: u64,
+    /// Unsigned frames while signing is on (dropped when it is required).
+    pub unsigned: u64,
+    /// Signed frames whose signature or timestamp failed (always dropped).
+    pub rejected: u64,
 }
 
 /// What happened on the link, in order.
@@ -100,6 +115,8 @@ struct Shared {
     stop: AtomicBool,
     events: Sender<LinkEvent>,
     started: Instant,
+    signing: Option<SigningData>,
+    signing_counts: ArcSwap<SigningCounts>,
 }
 
 impl Shared {
@@ -109,7 +126,15 @@ impl Shared {
             component_id: self.settings.gcs_component_id,
             sequence: self.sequence.fetch_add(1, Ordering::Relaxed),
         };
-        let bytes = encode_v2(header, message);
+        let bytes = match &self.signing {
+            Some(signing) => {
+                let mut raw = mavlink::MAVLinkV2MessageRaw::new();
+                raw.serialize_message_for_signing(header, message);
+                signing.sign_message(&mut raw);
+                raw.raw_bytes().to_vec()
+            }
+            None => encode_v2(header, message),
+        };
         self.transport.send(&bytes)?;
         self.record(&bytes);
         Ok(())
@@ -139,7 +164,10 @@ impl Session {
             None => None,
         };
         let (sender, events) = crossbeam_channel::unbounded();
+        let signing = settings.signing.as_ref().map(Signing::data);
         let shared = Arc::new(Shared {
+            signing,
+            signing_counts: ArcSwap::from_pointee(SigningCounts::default()),
             settings,
             transport,
             sequence: AtomicU8::new(0),
@@ -176,6 +204,10 @@ impl Session {
 
     pub fn stats(&self) -> Arc<LinkStats> {
         self.shared.stats.load_full()
+    }
+
+    pub fn signing_counts(&self) -> SigningCounts {
+        **self.shared.signing_counts.load()
     }
 
     pub fn events(&self) -> &Receiver<LinkEvent> {
@@ -501,6 +533,9 @@ fn read_loop(shared: &Shared) {
         let mut state = (*shared.state.load_full()).clone();
         while let Some(frame) = framer.next_frame() {
             shared.record(&frame.bytes);
+            if !signature_accepted(shared, &frame) {
+                continue;
+            }
             let from_vehicle = frame.header.system_id == u32::from(vehicle.system_id);
             if !from_vehicle {
                 continue;
@@ -546,6 +581,32 @@ fn read_loop(shared: &Shared) {
             let _ = shared.events.send(LinkEvent::Lost);
         }
     }
+}
+
+/// Whether a frame passes the signing policy (always, when signing is off).
+fn signature_accepted(shared: &Shared, frame: &crate::link::frame::Frame) -> bool {
+    let Some(signing) = &shared.signing else {
+        return true;
+    };
+    let mut counts = **shared.signing_counts.load();
+    let accepted = if frame.signed {
+        let ok = signing.verify_signature(&raw_of(&frame.bytes));
+        if ok {
+            counts.verified += 1;
+        } else {
+            counts.rejected += 1;
+        }
+        ok
+    } else {
+        counts.unsigned += 1;
+        !shared
+            .settings
+            .signing
+            .as_ref()
+            .is_some_and(|s| s.require_signed)
+    };
+    shared.signing_counts.store(Arc::new(counts));
+    accepted
 }
 
 fn heartbeat_loop(shared: &Shared) {
