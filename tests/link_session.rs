@@ -1,0 +1,335 @@
+//! The vehicle link's session against a scripted vehicle on a loopback UDP socket (real MAVLink
+//! 2 frames both ways): the ground-station heartbeat, telemetry into the vehicle state, bad
+//! frames counted and ignored, commands re-sent until acknowledged, a mode change confirmed by
+//! the heartbeat, the `.tlog` of both directions, a stream stopped by abort-and-hold before
+//! BRAKE, and signing.
+
+#[path = "support/temp_dir.rs"]
+mod temp_dir;
+
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use cinepilot::link::frame::MavFramer;
+use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
+use cinepilot::link::signing::Signing;
+use cinepilot::link::{
+    CopterMode, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
+    encode_v2, read_tlog,
+};
+use mavlink::MavHeader;
+use mavlink::dialects::ardupilotmega::{
+    COMMAND_ACK_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavResult,
+    MavState, MavType,
+};
+
+/// A scripted vehicle: answers heartbeats with its mode, acks commands after `ignore_first`
+/// copies, switches mode on MAV_CMD_DO_SET_MODE, and logs what it received.
+struct FakeVehicle {
+    addr: SocketAddr,
+    mode: Arc<AtomicU32>,
+    received: Arc<Mutex<Vec<(Instant, MavHeader, MavMessage, bool)>>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+fn heartbeat(mode: u32) -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: mode,
+        mavtype: MavType::MAV_TYPE_QUADROTOR,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+        base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED,
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
+}
+
+const VEHICLE: MavHeader = MavHeader {
+    system_id: 1,
+    component_id: 1,
+    sequence: 0,
+};
+
+impl FakeVehicle {
+    fn start(ignore_first: u32, junk: Vec<u8>) -> FakeVehicle {
+        let socket = UdpSocket::bind("127.0.0.1:0").expect("bind");
+        socket
+            .set_read_timeout(Some(Duration::from_millis(10)))
+            .expect("timeout");
+        let addr = socket.local_addr().expect("addr");
+        let mode = Arc::new(AtomicU32::new(0));
+        let received = Arc::new(Mutex::new(Vec::new()));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (m, r, s) = (mode.clone(), received.clone(), stop.clone());
+        let thread = std::thread::spawn(move || {
+            let mut framer = MavFramer::new();
+            let mut peer = None;
+            let mut buf = [0u8; 2048];
+            let mut next_beat = Instant::now();
+            let mut commands_seen = 0;
+            while !s.load(Ordering::SeqCst) {
+                if let Ok((n, from)) = socket.recv_from(&mut buf) {
+                    if peer.is_none() && !junk.is_empty() {
+                        let _ = socket.send_to(&junk, from);
+                    }
+                    peer = Some(from);
+                    framer.push(&buf[..n]);
+                }
+                while let Some(f) = framer.next_frame() {
+                    r.lock()
+                        .unwrap()
+                        .push((Instant::now(), f.header, f.message.clone(), f.signed));
+                    if let MavMessage::COMMAND_LONG(c) = &f.message {
+                        commands_seen += 1;
+                        if commands_seen <= ignore_first {
+                            continue;
+                        }
+                        if c.command == MavCmd::MAV_CMD_DO_SET_MODE {
+                            m.store(c.param2 as u32, Ordering::SeqCst);
+                        }
+                        let ack = MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+                            command: c.command,
+                            result: MavResult::MAV_RESULT_ACCEPTED,
+                        });
+                        if let Some(p) = peer {
+                            let _ = socket.send_to(&encode_v2(VEHICLE, &ack), p);
+                        }
+                        // A mode change shows in the next heartbeat at once.
+                        next_beat = Instant::now();
+                    }
+                }
+                if let Some(p) = peer
+                    && Instant::now() >= next_beat
+                {
+                    let beat = heartbeat(m.load(Ordering::SeqCst));
+                    let _ = socket.send_to(&encode_v2(VEHICLE, &beat), p);
+                    next_beat = Instant::now() + Duration::from_millis(100);
+                }
+            }
+        });
+        FakeVehicle {
+            addr,
+            mode,
+            received,
+            stop,
+            thread: Some(thread),
+        }
+    }
+
+    fn count(&self, pick: impl Fn(&MavMessage) -> bool) -> usize {
+        self.received
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|(_, _, m, _)| pick(m))
+            .count()
+    }
+}
+
+impl Drop for FakeVehicle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::SeqCst);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+fn session_to(vehicle: &FakeVehicle, tlog_dir: Option<&std::path::Path>) -> Session {
+    let mut settings =
+        SessionSettings::new(LinkUrl::parse(&format!("udpout:{}", vehicle.addr)).expect("url"));
+    settings.tlog_dir = tlog_dir.map(|d| d.to_owned());
+    Session::open(settings).expect("opens")
+}
+
+#[test]
+fn heartbeats_flow_both_ways_and_a_mode_change_is_confirmed_by_the_heartbeat() {
+    let vehicle = FakeVehicle::start(0, Vec::new());
+    let dir = temp_dir::TempDir::new("link_session", "modes");
+    let mut session = session_to(&vehicle, Some(&dir.0));
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    assert_eq!(session.state().mode(), Some(CopterMode::Stabilize));
+    let took = session
+        .set_mode(CopterMode::Guided, Duration::from_secs(5))
+        .expect("guided");
+    assert!(took < Duration::from_secs(2), "{took:?}");
+    assert_eq!(vehicle.mode.load(Ordering::SeqCst), 4);
+    let gcs_beats = vehicle
+        .count(|m| matches!(m, MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS));
+    assert!(gcs_beats >= 1);
+    // The tlog holds both directions.
+    let path = session.tlog_path().expect("a tlog");
+    session.close();
+    let (records, counts) = read_tlog(&std::fs::read(path).expect("tlog"));
+    assert_eq!(counts.bad, 0);
+    let from_gcs = records
+        .iter()
+        .filter(|r| r.frame.header.system_id == 255)
+        .count();
+    let from_vehicle = records
+        .iter()
+        .filter(|r| r.frame.header.system_id == 1)
+        .count();
+    assert!(
+        from_gcs >= 2 && from_vehicle >= 2,
+        "{from_gcs} {from_vehicle}"
+    );
+}
+
+#[test]
+fn commands_are_resent_until_acknowledged_and_bad_frames_are_counted() {
+    // Junk, a truncated frame, a bit-flipped frame and an unknown message id come first.
+    let good = encode_v2(VEHICLE, &heartbeat(0));
+    let mut junk = vec![0u8, 1, 2, 0xFD, 3];
+    let mut flipped = good.clone();
+    flipped[11] ^= 0x20;
+    junk.extend_from_slice(&flipped);
+    let mut unknown = good.clone();
+    unknown[7] = 0xEE;
+    unknown[8] = 0xEE;
+    junk.extend_from_slice(&unknown);
+    junk.extend_from_slice(&good[..6]);
+    let vehicle = FakeVehicle::start(2, junk);
+    let session = session_to(&vehicle, None);
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    session
+        .command(
+            "arming",
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            Duration::from_secs(5),
+        )
+        .expect("acknowledged");
+    let sent = vehicle.count(|m| matches!(m, MavMessage::COMMAND_LONG(_)));
+    assert!(sent >= 3, "sent {sent} times");
+    let stats = session.stats();
+    assert!(stats.crc_errors >= 1, "{stats:?}");
+    assert!(stats.unknown >= 1, "{stats:?}");
+    assert!(stats.by_name["HEARTBEAT"] >= 1);
+}
+
+#[test]
+fn abort_and_hold_stops_the_stream_before_brake_and_waits_for_the_heartbeat() {
+    use cinepilot::core::timing::TimedTrajectory;
+    let vehicle = FakeVehicle::start(0, Vec::new());
+    let session = Arc::new(session_to(&vehicle, None));
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    let trajectory: TimedTrajectory = support_trajectory();
+    let world = WorldFrame {
+        origin: cinepilot::tracking::GeodeticOrigin {
+            lat_deg: 37.4275,
+            lon_deg: -122.1697,
+            height_m: 30.0,
+        },
+        home_m: cinepilot::core::geometry::Vec3::zeros(),
+    };
+    let stream = Stream::start(
+        session.clone(),
+        trajectory,
+        StreamSettings {
+            world,
+            gimbal: GimbalCommand::MountControl,
+        },
+        None,
+    )
+    .expect("streams");
+    std::thread::sleep(Duration::from_millis(400));
+    let took = abort_and_hold(
+        &session,
+        Some(&stream.abort_handle()),
+        Duration::from_secs(5),
+    )
+    .expect("brake confirmed");
+    let report = stream.join();
+    assert_eq!(report.stopped.as_deref(), Some("aborted"));
+    assert!(
+        report.sent >= 5 && report.sent < report.planned,
+        "{report:?}"
+    );
+    assert_eq!(vehicle.mode.load(Ordering::SeqCst), 17);
+    assert!(took < Duration::from_secs(1), "{took:?}");
+    // No setpoint after the first BRAKE request.
+    let received = vehicle.received.lock().unwrap().clone();
+    let brake_at = received
+        .iter()
+        .find(|(_, _, m, _)| matches!(m, MavMessage::COMMAND_LONG(c) if c.command == MavCmd::MAV_CMD_DO_SET_MODE && c.param2 == 17.0))
+        .map(|(t, _, _, _)| *t)
+        .expect("a BRAKE request");
+    let late = received
+        .iter()
+        .filter(|(t, _, m, _)| {
+            *t > brake_at && matches!(m, MavMessage::SET_POSITION_TARGET_GLOBAL_INT(_))
+        })
+        .count();
+    assert_eq!(late, 0, "setpoints after BRAKE");
+}
+
+#[test]
+fn with_signing_required_outgoing_frames_are_signed_and_unsigned_ones_are_dropped() {
+    let vehicle = FakeVehicle::start(0, Vec::new());
+    let mut settings =
+        SessionSettings::new(LinkUrl::parse(&format!("udpout:{}", vehicle.addr)).expect("url"));
+    settings.signing = Some(Signing {
+        key: [42u8; 32],
+        link_id: 3,
+        require_signed: true,
+    });
+    let session = Session::open(settings).expect("opens");
+    std::thread::sleep(Duration::from_millis(1500));
+    // The scripted vehicle does not sign: nothing of it is taken, and it is counted.
+    assert!(session.state().heartbeat.is_none());
+    assert!(
+        session.signing_counts().unsigned >= 1,
+        "{:?}",
+        session.signing_counts()
+    );
+    let received = vehicle.received.lock().unwrap().clone();
+    assert!(!received.is_empty());
+    assert!(received.iter().all(|(_, _, _, signed)| *signed));
+}
+
+/// A short straight move at 25 Hz (4 s), as the planner would produce.
+fn support_trajectory() -> cinepilot::core::timing::TimedTrajectory {
+    use cinepilot::core::geometry::Vec3;
+    use cinepilot::core::timing::{TimedTrajectory, Timing, TrajectorySample};
+    let samples = (0..=100)
+        .map(|k| {
+            let t = f64::from(k) / 25.0;
+            TrajectorySample {
+                t_s: t,
+                look_from_m: Vec3::new(t, 0.0, 5.0),
+                velocity_m_s: Vec3::new(1.0, 0.0, 0.0),
+                acceleration_m_s2: Vec3::zeros(),
+                jerk_m_s3: Vec3::zeros(),
+                look_at_m: Vec3::new(t + 5.0, 0.0, 1.6),
+                yaw_rad: 0.0,
+                yaw_rate_rad_s: 0.0,
+                gimbal_pitch_rad: -0.1,
+                gimbal_rate_rad_s: 0.0,
+                view_pitch_rad: -0.1,
+                fov_rad: 0.8,
+            }
+        })
+        .collect();
+    TimedTrajectory {
+        timing: Timing {
+            shortest_duration_s: 4.0,
+            duration_s: 4.0,
+            pace_factor: 1.0,
+            binding_limit: None,
+            peak_usage: Vec::new(),
+            gimbal_saturation_rad: 0.0,
+        },
+        rate_hz: 25.0,
+        samples,
+    }
+}
