@@ -1,6 +1,6 @@
 //! The vehicle link's inbound path on arbitrary bytes: a `MavFramer` fed in chunks of every
 //! size the first byte picks, and the same bytes read as a `.tlog`. Nothing may panic; every
-//! frame returned must re-check as good from its own bytes; chunking must not change the frames.
+//! frame returned must re-check as good from its own bytes; chunking must change nothing.
 
 #![no_main]
 
@@ -28,11 +28,14 @@ fuzz_target!(|data: &[u8]| {
     let (chunked, stats) = frames(stream, chunk);
     let (whole, whole_stats) = frames(stream, stream.len());
     assert_eq!(chunked, whole, "chunking changed the frames");
-    // The good frames and their counts do not depend on chunking. (How junk is classified can:
-    // a false magic still incomplete when a good frame is already complete behind it is skipped
-    // as junk, while the whole stream at once checks it as a complete unknown or bad frame.)
-    assert_eq!(stats.frames, whole_stats.frames);
-    assert_eq!(stats.by_name, whole_stats.by_name);
+    assert_eq!(stats, whole_stats, "chunking changed the counts");
+    // As one datagram: at least every frame the stream gave that ended before a truncated
+    // candidate, and never a panic.
+    let mut framer = MavFramer::new();
+    framer.push_datagram(stream);
+    while let Some(f) = framer.next_frame() {
+        assert!(matches!(check(&f.bytes), Checked::Good(_)));
+    }
     assert_eq!(stats.frames, chunked.len() as u64);
     assert_eq!(stats.by_name.values().sum::<u64>(), stats.frames);
     for bytes in &chunked {

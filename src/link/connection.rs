@@ -176,6 +176,20 @@ impl Transport {
         }
     }
 
+    /// Whether reads return whole datagrams (frames never span two).
+    pub fn is_datagram(&self) -> bool {
+        matches!(self, Transport::Udp { .. })
+    }
+
+    /// The local address of a UDP or TCP link.
+    pub fn local_addr(&self) -> Option<SocketAddr> {
+        match self {
+            Transport::Udp { socket, .. } => socket.local_addr().ok(),
+            Transport::Tcp { writer, .. } => writer.lock().ok()?.local_addr().ok(),
+            Transport::Serial { .. } => None,
+        }
+    }
+
     /// Send one frame. A `udpin` link that has heard nobody yet cannot send.
     pub fn send(&self, frame: &[u8]) -> io::Result<()> {
         match self {

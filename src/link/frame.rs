@@ -6,8 +6,9 @@
 //! (a live stream has no other framing to trust); a candidate frame of a message id the dialect
 //! does not know is counted as unknown and treated the same way, since its CRC cannot be checked
 //! and a false magic byte in junk looks just like it; a payload that does not parse is counted
-//! and skipped whole. A candidate still incomplete while a good frame is already complete
-//! further on is taken for a false magic, so junk never holds good frames back. Every good frame is returned with its exact bytes, so the caller can
+//! and skipped whole. Framing does not depend on how a stream is cut into reads; a datagram,
+//! though, ends every frame begun in it (`push_datagram`), so on UDP a false magic never holds
+//! the frames behind it back. Every good frame is returned with its exact bytes, so the caller can
 //! record it.
 
 use std::collections::BTreeMap;
@@ -148,6 +149,8 @@ pub struct MavFramer {
     buffer: Vec<u8>,
     start: usize,
     pub stats: LinkStats,
+    /// The bytes so far end a datagram: nothing more belongs to a frame begun in them.
+    at_boundary: bool,
 }
 
 impl MavFramer {
@@ -155,7 +158,21 @@ impl MavFramer {
         Self::default()
     }
 
+    /// Add bytes of a stream (TCP, serial): a frame may continue in the next push.
     pub fn push(&mut self, bytes: &[u8]) {
+        self.at_boundary = false;
+        self.append(bytes);
+    }
+
+    /// Add one whole datagram: MAVLink over UDP never splits a frame across datagrams, so a
+    /// candidate still incomplete at its end is junk, and the frames after it are not held
+    /// back.
+    pub fn push_datagram(&mut self, bytes: &[u8]) {
+        self.append(bytes);
+        self.at_boundary = true;
+    }
+
+    fn append(&mut self, bytes: &[u8]) {
         if self.start > 0 && self.start == self.buffer.len() {
             self.buffer.clear();
             self.start = 0;
@@ -176,18 +193,11 @@ impl MavFramer {
         loop {
             let available = &self.buffer[self.start..];
             match candidate(available) {
-                Candidate::Incomplete => {
-                    // A real frame still arriving, or a false magic whose length runs on: a good
-                    // frame complete further on shows it was the latter, and is not held back.
-                    let later = (1..available.len()).find(|&p| {
-                        matches!(candidate(&available[p..]), Candidate::Complete { len }
-                            if matches!(check(&available[p..p + len]), Checked::Good(_)))
-                    });
-                    match later {
-                        Some(p) => self.skip(p),
-                        None => return None,
-                    }
+                Candidate::Incomplete if self.at_boundary && !available.is_empty() => {
+                    // The datagram ended inside this candidate: it was a false magic.
+                    self.skip(1);
                 }
+                Candidate::Incomplete => return None,
                 Candidate::NotMagic => {
                     let run = available
                         .iter()
@@ -259,7 +269,7 @@ mod tests {
         let good = encode_v2(header, &heartbeat());
         let mut flipped = good.clone();
         flipped[12] ^= 0x40;
-        let mut stream = vec![0x00, 0xFD, 0x01, 0xFE];
+        let mut stream = vec![0x00, 0x01];
         stream.extend_from_slice(&good);
         stream.extend_from_slice(&flipped);
         stream.extend_from_slice(&good);
@@ -278,5 +288,19 @@ mod tests {
             assert_eq!(frames[0].header.sequence, 7);
             assert!(framer.stats.crc_errors >= 1);
         }
+    }
+
+    #[test]
+    fn a_false_magic_ends_with_its_datagram() {
+        let good = encode_v2(MavHeader::default(), &heartbeat());
+        // 0xFE claims a 253-byte MAVLink 1 frame that never comes.
+        let mut datagram = vec![0xFE, 0xFD, 0x00];
+        datagram.extend_from_slice(&good);
+        let mut framer = MavFramer::new();
+        framer.push(&datagram);
+        assert!(framer.next_frame().is_none(), "a stream waits for the rest");
+        let mut framer = MavFramer::new();
+        framer.push_datagram(&datagram);
+        assert_eq!(framer.next_frame().map(|f| f.bytes), Some(good));
     }
 }

@@ -220,6 +220,11 @@ impl Session {
         tlog.as_ref().map(|t| t.path().to_owned())
     }
 
+    /// The link's local address (for a `udpin:127.0.0.1:0` link, the port it got).
+    pub fn local_addr(&self) -> Option<std::net::SocketAddr> {
+        self.shared.transport.local_addr()
+    }
+
     pub fn vehicle(&self) -> Target {
         self.shared.settings.vehicle
     }
@@ -525,6 +530,7 @@ fn read_loop(shared: &Shared) {
     while !shared.stop.load(Ordering::SeqCst) {
         match shared.transport.recv(&mut buffer) {
             Ok(0) => {}
+            Ok(n) if shared.transport.is_datagram() => framer.push_datagram(&buffer[..n]),
             Ok(n) => framer.push(&buffer[..n]),
             Err(e) if is_timeout(&e) => {}
             Err(_) => std::thread::sleep(Duration::from_millis(20)),
