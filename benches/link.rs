@@ -143,7 +143,7 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 fn main() {
     let measuring = std::env::args().any(|a| a == "--bench");
     let mut c = Criterion::default().without_plots().configure_from_args();
-    let sample = trajectory(1.0).samples[10].clone();
+    let sample = trajectory(1.0).samples[10];
     let target = Target {
         system_id: 1,
         component_id: 1,

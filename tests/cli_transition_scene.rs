@@ -30,8 +30,8 @@ const SOLO: &str = "assets/vehicles/solo.toml";
 /// Two people 1 m apart in 4 m spheres: apex to apex-above has no safe blend.
 const OVERLAPPING: &str = "tests/fixtures/timing/overlapping-spheres.toml";
 
-/// DESIGN section 6's limits, by the names the output uses.
-const LIMITS: [&str; 17] = [
+/// DESIGN section 6's limits and section 9's link-loss rule, by the names the output uses.
+const LIMITS: [&str; 18] = [
     "horizontal_speed",
     "climb_rate",
     "descent_rate",
@@ -49,6 +49,7 @@ const LIMITS: [&str; 17] = [
     "min_altitude",
     "max_altitude",
     "max_distance",
+    "link_loss_rest_point",
 ];
 
 /// The duet's subjects and safety radius (checked against the file by `cli_shot`).

@@ -1,6 +1,7 @@
 //! Differential flatness and the vehicle limits (DESIGN section 6) on cases with closed-form
 //! answers: hover, constant acceleration, a level circle, drag at constant velocity; and the
-//! per-sample limit check on the bundled 3DR Solo profile.
+//! per-sample limit check on the bundled 3DR Solo profile; its link settings and their file
+//! table.
 
 use std::f64::consts::FRAC_PI_2;
 
@@ -172,7 +173,7 @@ fn hover_at(position_m: Vec3) -> FlightSample {
 }
 
 fn usage_of(sample: &FlightSample, profile: &VehicleProfile, limit: Limit) -> f64 {
-    let all = limit_usage(sample, profile);
+    let all = limit_usage(sample, profile, &[]);
     let found = all.iter().find(|(l, _)| *l == limit);
     found.map(|(_, u)| *u).expect("every limit is reported")
 }
@@ -184,7 +185,7 @@ fn kept(sample: &FlightSample, profile: &VehicleProfile, limit: Limit) -> bool {
 #[test]
 fn usage_is_reported_for_every_limit_in_order() {
     let sample = hover_at(Vec3::new(10.0, -5.0, 8.0));
-    let limits: Vec<Limit> = limit_usage(&sample, &solo())
+    let limits: Vec<Limit> = limit_usage(&sample, &solo(), &[])
         .iter()
         .map(|(l, _)| *l)
         .collect();
@@ -209,7 +210,7 @@ fn usage_is_reported_for_every_limit_in_order() {
 fn hover_uses_no_rate_and_keeps_every_limit() {
     let profile = solo();
     let sample = hover_at(Vec3::new(10.0, -5.0, 8.0));
-    for (limit, usage) in limit_usage(&sample, &profile) {
+    for (limit, usage) in limit_usage(&sample, &profile, &[]) {
         assert!(usage <= 1.0, "{limit} used {usage} in hover");
     }
     for limit in [
@@ -368,4 +369,80 @@ fn the_profile_rejects_impossible_limits() {
     let e = p.validate().unwrap_err();
     assert_eq!(e.field, "max_tilt_deg");
     assert!(e.problem.contains("finite"), "{e}");
+}
+
+// ---- the link settings and their file table -------------------------------------------------
+
+#[test]
+fn the_profile_rejects_impossible_link_settings() {
+    let good = solo();
+    let mut p = good.clone();
+    p.link.guid_timeout_s = -0.5;
+    assert_eq!(p.validate().unwrap_err().field, "link.guid_timeout_s");
+    let mut p = good.clone();
+    p.link.guid_timeout_s = f64::INFINITY;
+    assert_eq!(p.validate().unwrap_err().field, "link.guid_timeout_s");
+    let mut p = good.clone();
+    p.link.brake_deceleration_m_s2 = 0.0;
+    assert_eq!(
+        p.validate().unwrap_err().field,
+        "link.brake_deceleration_m_s2"
+    );
+    let mut p = good.clone();
+    p.link.setpoint_rate_hz = f64::NAN;
+    assert_eq!(p.validate().unwrap_err().field, "link.setpoint_rate_hz");
+    // One setpoint per timeout is not enough: a single lost one would stop the vehicle.
+    let mut p = good.clone();
+    p.link.setpoint_rate_hz = 1.0 / p.link.guid_timeout_s;
+    let e = p.validate().unwrap_err();
+    assert_eq!(e.field, "link.setpoint_rate_hz");
+    assert!(e.problem.contains("at least 2 per timeout"), "{e}");
+    // A zero timeout is allowed (only the braking is modelled); ArduCopter's 0.1 s floor then
+    // sets the rate it needs.
+    let mut p = good;
+    p.link.guid_timeout_s = 0.0;
+    assert_eq!(p.validate(), Ok(()));
+    p.link.setpoint_rate_hz = 19.0;
+    assert_eq!(p.validate().unwrap_err().field, "link.setpoint_rate_hz");
+}
+
+#[test]
+fn vehicle_file_link_errors_name_the_field_and_line() {
+    use cinepilot::core::flight::{GimbalProtocol, LinkProfile};
+    use cinepilot::files::parse_vehicle;
+    let path = default_vehicle_path();
+    let text = std::fs::read_to_string(&path).expect("the bundled vehicle file");
+    let solo = solo();
+    assert_eq!(solo.link.guid_timeout_s, 1.0);
+    assert_eq!(solo.link.gimbal_protocol, GimbalProtocol::MountControl);
+    let line_of = |t: &str, key: &str| {
+        let at = t.lines().position(|l| l.starts_with(&format!("{key} =")));
+        at.expect("the key is in the text") + 1
+    };
+    for (key, value, words) in [
+        ("guid_timeout_s", "-1.0", "at least 0"),
+        ("brake_deceleration_m_s2", "-2.0", "positive"),
+        ("setpoint_rate_hz", "0.0", "positive"),
+        ("gimbal_protocol", "\"gimbal_v1\"", "unknown variant"),
+        ("rc_sticks_present", "\"yes\"", "bool"),
+    ] {
+        let line = text.lines().find(|l| l.starts_with(&format!("{key} =")));
+        let bad = text.replacen(line.expect("the key"), &format!("{key} = {value}"), 1);
+        let e = parse_vehicle(&path, &bad).unwrap_err();
+        assert_eq!(
+            e.field.as_deref(),
+            Some(format!("link.{key}").as_str()),
+            "{e}"
+        );
+        assert_eq!(e.line, Some(line_of(&bad, key)), "{e}");
+        assert!(e.problem.contains(words), "{e}");
+    }
+    let bad = text.replacen("[link]\n", "[link]\nheartbeat_hz = 1.0\n", 1);
+    let e = parse_vehicle(&path, &bad).unwrap_err();
+    assert_eq!(e.field.as_deref(), Some("link.heartbeat_hz"), "{e}");
+    assert!(e.problem.contains("unknown field"), "{e}");
+    // Without the table, the defaults.
+    let without = &text[..text.find("[link]").expect("a [link] table")];
+    let p = parse_vehicle(&path, without).expect("valid without [link]");
+    assert_eq!(p.link, LinkProfile::default());
 }

@@ -26,12 +26,15 @@ use mavlink::dialects::ardupilotmega::{
     MavState, MavType,
 };
 
+/// What the scripted vehicle received: when, from whom, what, and whether it was signed.
+type Received = Arc<Mutex<Vec<(Instant, MavHeader, MavMessage, bool)>>>;
+
 /// A scripted vehicle: answers heartbeats with its mode, acks commands after `ignore_first`
 /// copies, switches mode on MAV_CMD_DO_SET_MODE, and logs what it received.
 struct FakeVehicle {
     addr: SocketAddr,
     mode: Arc<AtomicU32>,
-    received: Arc<Mutex<Vec<(Instant, MavHeader, MavMessage, bool)>>>,
+    received: Received,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }

@@ -28,6 +28,7 @@ use cinepilot::core::timing::easing::smoothstep9;
 use cinepilot::core::timing::{
     CameraMove, TimedTrajectory, TimingError, TrajectorySample, time_move,
 };
+use cinepilot::core::transition::blend::BlendSubject;
 use cinepilot::core::transition::solver::{BlendOutcome, BlendWorkspace};
 use cinepilot::files::{
     default_shots_path, default_vehicle_path, load_scene, load_shot_library, load_vehicle,
@@ -150,7 +151,11 @@ fn usage_of(usages: &[(Limit, f64)], limit: Limit) -> f64 {
 }
 
 /// Each limit's largest use over `samples`, recomputed from the samples.
-fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, f64)> {
+fn peaks(
+    samples: &[TrajectorySample],
+    profile: &VehicleProfile,
+    subjects: &[BlendSubject],
+) -> Vec<(Limit, f64)> {
     Limit::ALL
         .iter()
         .enumerate()
@@ -158,7 +163,7 @@ fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, 
             let peak = samples
                 .iter()
                 .map(|s| {
-                    let (l, u) = limit_usage(&s.flight(), profile)[i];
+                    let (l, u) = limit_usage(&s.flight(), profile, subjects)[i];
                     assert_eq!(l, *limit, "limit_usage is in Limit::ALL order");
                     assert!(!u.is_nan(), "{limit} usage is NaN at t = {}", s.t_s);
                     u
@@ -170,8 +175,12 @@ fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, 
 }
 
 /// The largest use of any limit that scales with time.
-fn worst_scaled(samples: &[TrajectorySample], profile: &VehicleProfile) -> (Limit, f64) {
-    peaks(samples, profile)
+fn worst_scaled(
+    samples: &[TrajectorySample],
+    profile: &VehicleProfile,
+    subjects: &[BlendSubject],
+) -> (Limit, f64) {
+    peaks(samples, profile, subjects)
         .into_iter()
         .filter(|(l, _)| l.scales_with_time())
         .fold((Limit::HorizontalSpeed, f64::NEG_INFINITY), |a, b| {
@@ -385,7 +394,7 @@ fn every_sample_keeps_every_limit_and_the_binding_one_is_used_to_the_full() {
         let tt = timed(&c, &mv, &solo, 50.0);
         let timing = &tt.timing;
         // Every sample keeps every limit, and the reported peaks are the samples' own.
-        let recomputed = peaks(&tt.samples, &solo);
+        let recomputed = peaks(&tt.samples, &solo, &mv.problem.subjects);
         for (limit, peak) in &recomputed {
             assert!(
                 *peak <= 1.0,
@@ -405,19 +414,22 @@ fn every_sample_keeps_every_limit_and_the_binding_one_is_used_to_the_full() {
         let t_min = fast.timing.shortest_duration_s;
         assert_eq!(fast.timing.duration_s, t_min, "{c:?}");
         assert_eq!(fast.timing.binding_limit, Some(binding), "{c:?}");
-        let used = usage_of(&peaks(&fast.samples, &pace_1), binding);
+        let used = usage_of(
+            &peaks(&fast.samples, &pace_1, &mv.problem.subjects),
+            binding,
+        );
         assert!(
             (0.98..=1.0).contains(&used),
             "{c:?}: {binding} used {used} at the shortest duration {t_min} s"
         );
-        for (limit, peak) in peaks(&fast.samples, &pace_1) {
+        for (limit, peak) in peaks(&fast.samples, &pace_1, &mv.problem.subjects) {
             assert!(
                 peak <= 1.0,
                 "{c:?}: {limit} used {peak} at the shortest duration"
             );
         }
         let hurried = sample(&mv, 0.98 * t_min, 50.0, &pace_1);
-        let (limit, worst) = worst_scaled(&hurried, &pace_1);
+        let (limit, worst) = worst_scaled(&hurried, &pace_1, &mv.problem.subjects);
         assert!(
             worst > 1.0,
             "{c:?}: at {} s (2% under the shortest {t_min} s) the worst limit, {limit}, is only used {worst}",
@@ -462,7 +474,11 @@ fn the_shortest_duration_does_not_depend_on_the_pace() {
             .collect();
         let pace_1 = with_pace(&solo, 1.0);
         for s in &shortest {
-            let (limit, used) = worst_scaled(&sample(&mv, *s, 50.0, &pace_1), &pace_1);
+            let (limit, used) = worst_scaled(
+                &sample(&mv, *s, 50.0, &pace_1),
+                &pace_1,
+                &mv.problem.subjects,
+            );
             assert!(
                 (s / shortest[0] - 1.0).abs() <= 1e-12 && used <= 1.0,
                 "{c:?}: shortest durations {shortest:?} at paces 1, 1.25 and 2; \
@@ -602,7 +618,12 @@ fn a_path_below_the_geofence_floor_is_not_flyable_at_any_duration() {
 
 /// Held at the stop: every sample's gimbal pitch is the view's, clamped to the range, with zero
 /// rate where clamped; the saturation is the largest clamp.
-fn assert_held_at_the_stop(tt: &TimedTrajectory, profile: &VehicleProfile, what: &str) {
+fn assert_held_at_the_stop(
+    tt: &TimedTrajectory,
+    profile: &VehicleProfile,
+    subjects: &[BlendSubject],
+    what: &str,
+) {
     let (lo, hi) = (profile.gimbal_pitch_min_rad, profile.gimbal_pitch_max_rad);
     let mut largest: f64 = 0.0;
     for s in &tt.samples {
@@ -614,7 +635,7 @@ fn assert_held_at_the_stop(tt: &TimedTrajectory, profile: &VehicleProfile, what:
         largest = largest.max((s.view_pitch_rad - held).abs());
     }
     assert_eq!(tt.timing.gimbal_saturation_rad, largest, "{what}");
-    for (limit, peak) in peaks(&tt.samples, profile) {
+    for (limit, peak) in peaks(&tt.samples, profile, subjects) {
         assert!(peak <= 1.0, "{what}: {limit} used {peak}");
     }
 }
@@ -633,7 +654,12 @@ fn a_view_past_the_gimbal_stop_is_held_within_2_degrees_and_refused_beyond() {
     let mut profile = solo();
     profile.gimbal_pitch_min_rad = lowest + deg(1.0);
     let tt = timed(&c, &mv, &profile, 50.0);
-    assert_held_at_the_stop(&tt, &profile, "1 deg past the lower stop");
+    assert_held_at_the_stop(
+        &tt,
+        &profile,
+        &mv.problem.subjects,
+        "1 deg past the lower stop",
+    );
     let saturation = tt.timing.gimbal_saturation_rad;
     assert!(
         saturation > 0.0 && saturation <= GIMBAL_SATURATION_MAX_RAD,
@@ -666,7 +692,7 @@ fn a_view_past_the_gimbal_stop_is_held_within_2_degrees_and_refused_beyond() {
     );
     let solo = solo();
     let tt = timed(&SAGGING, &mv, &solo, 50.0);
-    assert_held_at_the_stop(&tt, &solo, "the Solo's level stop");
+    assert_held_at_the_stop(&tt, &solo, &mv.problem.subjects, "the Solo's level stop");
     let saturation = tt.timing.gimbal_saturation_rad;
     assert!(
         (saturation - highest).abs() < deg(0.01),
@@ -676,7 +702,12 @@ fn a_view_past_the_gimbal_stop_is_held_within_2_degrees_and_refused_beyond() {
     let mut profile = solo.clone();
     profile.gimbal_pitch_max_rad = highest - deg(1.9);
     let tt = timed(&SAGGING, &mv, &profile, 50.0);
-    assert_held_at_the_stop(&tt, &profile, "1.9 deg past the upper stop");
+    assert_held_at_the_stop(
+        &tt,
+        &profile,
+        &mv.problem.subjects,
+        "1.9 deg past the upper stop",
+    );
     assert!(tt.timing.gimbal_saturation_rad <= GIMBAL_SATURATION_MAX_RAD);
     profile.gimbal_pitch_max_rad = highest - deg(2.1);
     match time_move(&mv, &profile, 50.0) {
@@ -737,6 +768,11 @@ fn scaled(profile: &VehicleProfile, limit: Limit, factor: f64) -> VehicleProfile
         Limit::GimbalRate => p.max_gimbal_rate_rad_s *= factor,
         Limit::CinematicYawRate => p.cinematic.max_camera_yaw_rate_rad_s *= factor,
         Limit::CinematicGimbalRate => p.cinematic.max_gimbal_rate_rad_s *= factor,
+        // Tighter: a longer timeout and a softer brake, both by the factor.
+        Limit::LinkLossRestPoint => {
+            p.link.guid_timeout_s /= factor;
+            p.link.brake_deceleration_m_s2 *= factor;
+        }
         other => panic!("{other} does not scale with time"),
     }
     p
@@ -842,7 +878,10 @@ fn a_move_of_zero_length_takes_no_time() {
                 "{c:?}: {limit} used {peak}"
             );
         }
-        assert_eq!(tt.timing.peak_usage, peaks(&tt.samples, &solo));
+        assert_eq!(
+            tt.timing.peak_usage,
+            peaks(&tt.samples, &solo, &plan.problem.subjects)
+        );
         // And the same from the samples of any duration: at rest at the pose.
         let mv = camera_move(&Case { to: c.from, ..c });
         for s in sample(&mv, 0.0, 50.0, &solo) {

@@ -5,6 +5,7 @@
 //! `files`, calls the pure `core`, and writes to the given writer, so tests can run it in-process
 //! as well as through the real binary.
 
+mod fly;
 mod report;
 mod shot;
 mod sim;
@@ -19,6 +20,7 @@ use clap::{Parser, Subcommand};
 
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
+pub use fly::FlyArgs;
 pub use report::{ReportArgs, ReportKind};
 pub use shot::ShotArgs;
 pub use sim::SimArgs;
@@ -49,6 +51,9 @@ pub enum Command {
     /// Track Piksi receivers (--source URL or --config FILE) and print each filtered state as
     /// JSON, then a summary of the streams.
     Track(TrackArgs),
+    /// Fly shot to shot: connect (or start the simulated Solo), plan from the vehicle's pose,
+    /// stream each transition, report tracking; Ctrl-C is abort-and-hold.
+    Fly(FlyArgs),
     /// Run simulated field hardware on loopback (a Piksi tracker sending SBP over UDP).
     Sim(SimArgs),
     /// Reproduce the paper's evaluations in simulation (`report tracking`: Table 1 and the
@@ -102,6 +107,7 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
         Some(Command::Transition(t)) => transition::run(&t, &library, out),
         Some(Command::Track(t)) => track::run(&t, out),
         Some(Command::Sim(s)) => sim::run(&s, out),
+        Some(Command::Fly(f)) => fly::run(&f, &library, out),
         Some(Command::Report(r)) => report::run(&r, &library, out),
         None => table::run_bundled(&bundled_scene_path(), &library, out),
     }

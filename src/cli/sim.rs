@@ -1,3 +1,6 @@
+//! `cinepilot sim vehicle`: the simulated Solo on 127.0.0.1 (MAVLink 2 over UDP), for
+//! `cinepilot fly --vehicle udpin:127.0.0.1:14550` or any ground station.
+//!
 //! `cinepilot sim piksi`: run one simulated Piksi that sends real SBP frames over UDP to a
 //! loopback address, so `cinepilot track --source udp://...` (or the console) can be tried with
 //! no hardware. Commands on stdin steer it while it runs (fix loss and recovery, packet loss and
@@ -28,6 +31,29 @@ pub struct SimArgs {
 pub enum SimWhat {
     /// A simulated Piksi tracker sending SBP over UDP to 127.0.0.1.
     Piksi(PiksiArgs),
+    /// The simulated Solo: ArduCopter over MAVLink 2 on UDP, 127.0.0.1 only.
+    Vehicle(VehicleArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct VehicleArgs {
+    /// Where telemetry goes (a ground station listening with udpin:127.0.0.1:14550).
+    #[arg(long, default_value = "127.0.0.1:14550", value_name = "ADDR:PORT")]
+    pub gcs: SocketAddr,
+    /// Also carry a simulated RTK Piksi sending SBP here.
+    #[arg(long, value_name = "ADDR:PORT")]
+    pub piksi_to: Option<SocketAddr>,
+    /// Light gusts instead of calm air.
+    #[arg(long)]
+    pub wind: bool,
+    /// Where it stands at boot: east and north of its origin (37.4275, -122.1697, 30 m), metres.
+    #[arg(long, num_args = 2, value_names = ["E", "N"], allow_negative_numbers = true, default_values_t = [0.0, 0.0])]
+    pub at: Vec<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop after this many seconds (else on Ctrl-C).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -235,8 +261,56 @@ fn run_piksi(args: &PiksiArgs, out: &mut impl Write) -> Result<(), CliError> {
     Ok(())
 }
 
+fn run_vehicle(args: &VehicleArgs, out: &mut impl Write) -> Result<(), CliError> {
+    use crate::sim::solo::{SoloPiksiConfig, WindConfig};
+    use crate::sim::{SoloConfig, SoloServer};
+    if let Some(d) = args.duration
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(CliError::BadInput(format!(
+            "--duration: {d} is not a positive number"
+        )));
+    }
+    let mut config = SoloConfig::with_gcs(args.gcs);
+    config.seed = args.seed;
+    config.start_m = Vec3::new(args.at[0], args.at[1], 0.0);
+    config.piksi = args.piksi_to.map(SoloPiksiConfig::rtk);
+    if args.wind {
+        config.wind = WindConfig::light();
+    }
+    let server =
+        SoloServer::spawn(config).map_err(|e| CliError::BadInput(format!("--gcs: {e}")))?;
+    eprintln!(
+        "sim vehicle: MAVLink on udp {} (telemetry to {}); Ctrl-C stops it",
+        server.local_addr(),
+        args.gcs
+    );
+    let done = Arc::new(AtomicBool::new(false));
+    {
+        let done = done.clone();
+        let _ = ctrlc::set_handler(move || done.store(true, Ordering::SeqCst));
+    }
+    let started = Instant::now();
+    while !done.load(Ordering::SeqCst)
+        && args
+            .duration
+            .is_none_or(|d| started.elapsed().as_secs_f64() < d)
+    {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let stats = server.stop();
+    writeln!(
+        out,
+        "{}",
+        json!({"summary": {"frames_in": stats.frames_in, "frames_out": stats.frames_out,
+                           "frames_rejected": stats.frames_rejected}})
+    )?;
+    Ok(())
+}
+
 pub fn run(args: &SimArgs, out: &mut impl Write) -> Result<(), CliError> {
     match &args.what {
         SimWhat::Piksi(p) => run_piksi(p, out),
+        SimWhat::Vehicle(v) => run_vehicle(v, out),
     }
 }

@@ -2,14 +2,17 @@
 //! fields.
 //!
 //! Owns the document layout of a profile (angles in degrees, as in every file) and its conversion
-//! to the core's radians; the core's `VehicleProfile::validate` owns the invariants, and this
-//! module only points its errors at the field and line.
+//! to the core's radians, including the optional `[link]` table (each of its fields defaults to
+//! `LinkProfile::default()`'s); the core's `VehicleProfile::validate` owns the invariants, and
+//! this module only points its errors at the field and line.
 
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::core::flight::profile::{CinematicLimits, Geofence, InvalidVehicle, VehicleProfile};
+use crate::core::flight::profile::{
+    CinematicLimits, Geofence, GimbalProtocol, InvalidVehicle, LinkProfile, VehicleProfile,
+};
 use crate::core::model::{FieldPath, InvalidField};
 use crate::files::FileError;
 use crate::files::document::{Format, deserialize, locate, read_text};
@@ -37,6 +40,8 @@ struct VehicleDoc {
     pace_factor: f64,
     geofence: GeofenceDoc,
     cinematic: CinematicDoc,
+    #[serde(default)]
+    link: LinkDoc,
 }
 
 #[derive(Deserialize)]
@@ -52,6 +57,68 @@ struct GeofenceDoc {
 struct CinematicDoc {
     max_camera_yaw_rate_deg_s: f64,
     max_gimbal_rate_deg_s: f64,
+}
+
+/// The `[link]` table; a field left out takes `LinkProfile::default()`'s value.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct LinkDoc {
+    guid_timeout_s: f64,
+    brake_deceleration_m_s2: f64,
+    setpoint_rate_hz: f64,
+    gimbal_protocol: GimbalProtocolDoc,
+    rc_sticks_present: bool,
+}
+
+impl Default for LinkDoc {
+    fn default() -> Self {
+        let link = LinkProfile::default();
+        Self {
+            guid_timeout_s: link.guid_timeout_s,
+            brake_deceleration_m_s2: link.brake_deceleration_m_s2,
+            setpoint_rate_hz: link.setpoint_rate_hz,
+            gimbal_protocol: link.gimbal_protocol.into(),
+            rc_sticks_present: link.rc_sticks_present,
+        }
+    }
+}
+
+/// `"gimbal_manager_v2"` or `"mount_control"`, as `GimbalProtocol::as_str` names them.
+#[derive(Clone, Copy, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum GimbalProtocolDoc {
+    GimbalManagerV2,
+    MountControl,
+}
+
+impl From<GimbalProtocol> for GimbalProtocolDoc {
+    fn from(p: GimbalProtocol) -> Self {
+        match p {
+            GimbalProtocol::GimbalManagerV2 => GimbalProtocolDoc::GimbalManagerV2,
+            GimbalProtocol::MountControl => GimbalProtocolDoc::MountControl,
+        }
+    }
+}
+
+impl From<GimbalProtocolDoc> for GimbalProtocol {
+    fn from(p: GimbalProtocolDoc) -> Self {
+        match p {
+            GimbalProtocolDoc::GimbalManagerV2 => GimbalProtocol::GimbalManagerV2,
+            GimbalProtocolDoc::MountControl => GimbalProtocol::MountControl,
+        }
+    }
+}
+
+impl From<LinkDoc> for LinkProfile {
+    fn from(doc: LinkDoc) -> Self {
+        LinkProfile {
+            guid_timeout_s: doc.guid_timeout_s,
+            brake_deceleration_m_s2: doc.brake_deceleration_m_s2,
+            setpoint_rate_hz: doc.setpoint_rate_hz,
+            gimbal_protocol: doc.gimbal_protocol.into(),
+            rc_sticks_present: doc.rc_sticks_present,
+        }
+    }
 }
 
 impl From<VehicleDoc> for VehicleProfile {
@@ -81,6 +148,7 @@ impl From<VehicleDoc> for VehicleProfile {
                 max_gimbal_rate_rad_s: doc.cinematic.max_gimbal_rate_deg_s.to_radians(),
             },
             pace_factor: doc.pace_factor,
+            link: doc.link.into(),
         }
     }
 }
@@ -202,6 +270,58 @@ mod tests {
         let e = parse(&bad).unwrap_err();
         assert_eq!(e.field.as_deref(), Some("geofence.max_altitude_m"), "{e}");
         assert_eq!(e.line, Some(line_of(&bad, "max_altitude_m")));
+    }
+
+    #[test]
+    fn the_bundled_profile_has_the_solo_s_link() {
+        let link = parse(&bundled()).expect("valid").link;
+        assert_eq!(link.guid_timeout_s, 1.0);
+        assert!(link.brake_deceleration_m_s2 > 0.0 && link.brake_deceleration_m_s2 <= 2.5);
+        assert_eq!(link.setpoint_rate_hz, 25.0);
+        assert_eq!(link.gimbal_protocol, GimbalProtocol::MountControl);
+        assert!(!link.rc_sticks_present);
+    }
+
+    #[test]
+    fn a_missing_link_table_or_field_takes_the_defaults() {
+        let text = bundled();
+        let at = text
+            .find("[link]")
+            .expect("the bundled file has a [link] table");
+        let without = &text[..at];
+        let profile = parse(without).expect("valid without [link]");
+        assert_eq!(profile.link, LinkProfile::default());
+        let partial = format!("{without}[link]\nguid_timeout_s = 2.0\n");
+        let link = parse(&partial).expect("valid with one link field").link;
+        assert_eq!(link.guid_timeout_s, 2.0);
+        assert_eq!(
+            link.setpoint_rate_hz,
+            LinkProfile::default().setpoint_rate_hz
+        );
+    }
+
+    #[test]
+    fn link_errors_name_the_field_and_line() {
+        for (key, value, words) in [
+            ("guid_timeout_s", "-1.0", "at least 0"),
+            ("brake_deceleration_m_s2", "0.0", "positive"),
+            ("setpoint_rate_hz", "1.0", "at least 2 per timeout"),
+        ] {
+            let bad = bundled_with(key, value);
+            let e = parse(&bad).unwrap_err();
+            assert_eq!(
+                e.field.as_deref(),
+                Some(format!("link.{key}").as_str()),
+                "{e}"
+            );
+            assert_eq!(e.line, Some(line_of(&bad, key)), "{e}");
+            assert!(e.problem.contains(words), "{e}");
+        }
+        let bad = bundled_with("gimbal_protocol", "\"pan_tilt\"");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("link.gimbal_protocol"), "{e}");
+        assert_eq!(e.line, Some(line_of(&bad, "gimbal_protocol")), "{e}");
+        assert!(e.problem.contains("mount_control"), "{e}");
     }
 
     #[test]

@@ -72,7 +72,7 @@ pub fn raw_of(bytes: &[u8]) -> MAVLinkV2MessageRaw {
 mod tests {
     use super::*;
     use mavlink::MavHeader;
-    use mavlink::dialects::ardupilotmega::{MavMessage, PING_DATA};
+    use mavlink::dialects::ardupilotmega::{ATTITUDE_DATA, MavMessage};
 
     #[test]
     fn a_signed_frame_verifies_and_a_tampered_one_does_not() {
@@ -83,11 +83,14 @@ mod tests {
         };
         let data = signing.data();
         let mut raw = MAVLinkV2MessageRaw::new();
-        let msg = MavMessage::PING(PING_DATA {
-            time_usec: 1,
-            seq: 2,
-            target_system: 1,
-            target_component: 1,
+        let msg = MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: 1,
+            roll: 0.1,
+            pitch: 0.2,
+            yaw: 0.3,
+            rollspeed: 0.0,
+            pitchspeed: 0.0,
+            yawspeed: 0.0,
         });
         raw.serialize_message_for_signing(MavHeader::default(), &msg);
         data.sign_message(&mut raw);

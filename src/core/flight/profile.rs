@@ -1,9 +1,11 @@
 //! The vehicle profile (DESIGN section 6): the limits a camera trajectory must keep, their names,
 //! and how much of each limit one trajectory sample uses.
 //!
-//! Owns: [`VehicleProfile`] and its invariants ([`VehicleProfile::validate`]), the closed list of
-//! limits ([`Limit`]), and [`limit_usage`], the per-sample check. A trajectory is flyable only if
-//! every sample keeps every limit, i.e. every usage is at most 1.
+//! Owns: [`VehicleProfile`] and its invariants ([`VehicleProfile::validate`]), including the
+//! [`LinkProfile`] (how the console streams to the vehicle and what the vehicle does when the
+//! stream stops), the closed list of limits ([`Limit`]), and [`limit_usage`], the per-sample
+//! check. A trajectory is flyable only if every sample keeps every limit, i.e. every usage is at
+//! most 1.
 //!
 //! Usage is a ratio, value / limit, for every limit with a maximum. The limits that bound a range
 //! from below or form a two-sided band are defined so that "at most 1 keeps it" still holds:
@@ -14,6 +16,9 @@
 //!   of the band and 1 at its own end, and stays well-behaved when a bound is 0 (the Solo gimbal's
 //!   level limit) or negative. A side reads below 0 only when the opposite side is broken.
 //!
+//! - link-loss rest point: the drift-and-brake distance over the free run ahead of the sample
+//!   (see [`super::link_loss`]); the one limit that also needs the subjects' safety spheres.
+//!
 //! A sample with a NaN anywhere reads as infinitely over the limits it touches, never as within.
 //!
 //! Pure: the profile is plain data in SI units and radians; the file that holds it, in degrees,
@@ -22,7 +27,9 @@
 use std::fmt;
 
 use crate::core::flight::flatness::{Effort, FlatOutput, effort};
+use crate::core::flight::link_loss::link_loss_usage;
 use crate::core::geometry::{Vec3, horizontal};
+use crate::core::transition::blend::BlendSubject;
 
 /// Where the vehicle may be: altitudes above, and horizontal distance from, the ENU origin (the
 /// RTK base station).
@@ -39,6 +46,62 @@ pub struct Geofence {
 pub struct CinematicLimits {
     pub max_camera_yaw_rate_rad_s: f64,
     pub max_gimbal_rate_rad_s: f64,
+}
+
+/// How the console sends the gimbal's pitch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GimbalProtocol {
+    /// MAVLink gimbal manager protocol v2 (`GIMBAL_MANAGER_SET_PITCHYAW`), current ArduPilot.
+    GimbalManagerV2,
+    /// `MAV_CMD_DO_MOUNT_CONTROL`, for older firmware such as the Solo's.
+    MountControl,
+}
+
+impl GimbalProtocol {
+    /// The snake_case name the vehicle file uses.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            GimbalProtocol::GimbalManagerV2 => "gimbal_manager_v2",
+            GimbalProtocol::MountControl => "mount_control",
+        }
+    }
+}
+
+/// The vehicle link (DESIGN section 9): how the console streams setpoints, and what the vehicle
+/// does when they stop coming. The last two fields bound where it goes then (see
+/// [`super::link_loss`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkProfile {
+    /// ArduCopter's GUID_TIMEOUT, which the console sets on connect: how long GUIDED flies on at
+    /// the last setpoint's velocity after the stream stops, seconds. At least 0; ArduCopter itself
+    /// never times out sooner than 0.1 s, so 0 models only the braking.
+    pub guid_timeout_s: f64,
+    /// The deceleration the vehicle is assumed to brake at, in a straight line, once the timeout
+    /// has passed (m/s^2, positive). A conservative figure: lower means longer stops.
+    pub brake_deceleration_m_s2: f64,
+    /// How often the console sends a setpoint in flight, Hz.
+    pub setpoint_rate_hz: f64,
+    pub gimbal_protocol: GimbalProtocol,
+    /// Whether an RC transmitter is on and centred, so LOITER could hold; without one, holding
+    /// means BRAKE.
+    pub rc_sticks_present: bool,
+}
+
+/// ArduCopter's floor on GUID_TIMEOUT (`ModeGuided::get_timeout_ms` clamps to 0.1 s), seconds.
+pub const ARDUCOPTER_MIN_GUID_TIMEOUT_S: f64 = 0.1;
+
+impl Default for LinkProfile {
+    /// 1 s timeout, 0.8 m/s^2 braking, 25 Hz setpoints, gimbal manager v2, no RC sticks: the
+    /// bundled Solo profile's values except for the gimbal protocol (see its comments).
+    fn default() -> Self {
+        Self {
+            guid_timeout_s: 1.0,
+            brake_deceleration_m_s2: 0.8,
+            setpoint_rate_hz: 25.0,
+            gimbal_protocol: GimbalProtocol::GimbalManagerV2,
+            rc_sticks_present: false,
+        }
+    }
 }
 
 /// Everything the planner must know about the vehicle it plans for.
@@ -67,6 +130,7 @@ pub struct VehicleProfile {
     pub cinematic: CinematicLimits,
     /// At least 1: the director's multiplier on the shortest flyable duration.
     pub pace_factor: f64,
+    pub link: LinkProfile,
 }
 
 /// One limit of a [`VehicleProfile`].
@@ -89,10 +153,17 @@ pub enum Limit {
     MinAltitude,
     MaxAltitude,
     MaxDistance,
+    /// Where the vehicle would come to rest if the setpoint stream died at this sample (drifting
+    /// for the timeout, then braking) must stay outside every subject's safety sphere, all the
+    /// way there.
+    LinkLossRestPoint,
 }
 
+/// How many limits there are.
+pub const LIMIT_COUNT: usize = 18;
+
 impl Limit {
-    pub const ALL: [Limit; 17] = [
+    pub const ALL: [Limit; LIMIT_COUNT] = [
         Limit::HorizontalSpeed,
         Limit::ClimbRate,
         Limit::DescentRate,
@@ -110,6 +181,7 @@ impl Limit {
         Limit::MinAltitude,
         Limit::MaxAltitude,
         Limit::MaxDistance,
+        Limit::LinkLossRestPoint,
     ];
 
     /// The snake_case name used in reports and output files.
@@ -132,11 +204,13 @@ impl Limit {
             Limit::MinAltitude => "min_altitude",
             Limit::MaxAltitude => "max_altitude",
             Limit::MaxDistance => "max_distance",
+            Limit::LinkLossRestPoint => "link_loss_rest_point",
         }
     }
 
     /// Whether flying the same path more slowly changes this limit's usage. False for the gimbal
-    /// pitch range and the geofence: they depend only on where the path goes.
+    /// pitch range and the geofence: they depend only on where the path goes. (The link-loss
+    /// rest point scales: slower, it comes nearer the path.)
     pub fn scales_with_time(self) -> bool {
         !matches!(
             self,
@@ -192,8 +266,13 @@ fn band_usage(value: f64, lo: f64, hi: f64) -> (f64, f64) {
     )
 }
 
-/// Each limit's use at one sample: at most 1 keeps it. In [`Limit::ALL`] order.
-pub fn limit_usage(sample: &FlightSample, profile: &VehicleProfile) -> [(Limit, f64); 17] {
+/// Each limit's use at one sample: at most 1 keeps it. In [`Limit::ALL`] order. `subjects` are
+/// the safety spheres the link-loss rest point must keep out of (none: that limit reads 0).
+pub fn limit_usage(
+    sample: &FlightSample,
+    profile: &VehicleProfile,
+    subjects: &[BlendSubject],
+) -> [(Limit, f64); LIMIT_COUNT] {
     let Effort {
         tilt_rad,
         thrust_to_weight,
@@ -268,6 +347,10 @@ pub fn limit_usage(sample: &FlightSample, profile: &VehicleProfile) -> [(Limit, 
         (
             Limit::MaxDistance,
             ratio(horizontal(position).norm(), fence.max_distance_m),
+        ),
+        (
+            Limit::LinkLossRestPoint,
+            link_loss_usage(position, velocity, &profile.link, subjects),
         ),
     ]
 }
@@ -356,7 +439,10 @@ impl VehicleProfile {
     /// Every limit finite and positive; `thrust_to_weight_min < 1 < thrust_to_weight_max`;
     /// gimbal pitch `min < max` within +-90 degrees; `min_altitude < max_altitude` (the minimum
     /// may be zero or negative: the base station can stand above the ground flown over); drag
-    /// at least 0; pace factor at least 1.
+    /// at least 0; pace factor at least 1; the link's timeout at least 0, its braking deceleration
+    /// positive, and its setpoint rate positive with at least two setpoints per timeout (ArduCopter's
+    /// 0.1 s floor where the timeout is shorter), so that one lost setpoint does not stop the
+    /// vehicle.
     pub fn validate(&self) -> Result<(), InvalidVehicle> {
         if self.name.trim().is_empty() {
             return Err(invalid("name", "must not be empty"));
@@ -372,7 +458,27 @@ impl VehicleProfile {
         drag.require(self.drag_per_s >= 0.0, "at least 0")?;
         let pace = Field::stored("pace_factor", self.pace_factor);
         pace.finite()?;
-        pace.require(self.pace_factor >= 1.0, "at least 1")
+        pace.require(self.pace_factor >= 1.0, "at least 1")?;
+        self.validate_link()
+    }
+
+    fn validate_link(&self) -> Result<(), InvalidVehicle> {
+        let link = &self.link;
+        let timeout = Field::stored("link.guid_timeout_s", link.guid_timeout_s);
+        timeout.finite()?;
+        timeout.require(link.guid_timeout_s >= 0.0, "at least 0")?;
+        Field::stored("link.brake_deceleration_m_s2", link.brake_deceleration_m_s2).positive()?;
+        let rate = Field::stored("link.setpoint_rate_hz", link.setpoint_rate_hz);
+        rate.positive()?;
+        let timeout_s = link.guid_timeout_s.max(ARDUCOPTER_MIN_GUID_TIMEOUT_S);
+        rate.require(
+            link.setpoint_rate_hz * timeout_s >= 2.0,
+            &format!(
+                "at least 2 per timeout of {timeout_s} s ({} Hz), so one lost setpoint does not \
+                 stop the vehicle",
+                2.0 / timeout_s
+            ),
+        )
     }
 
     fn positive_limits(&self) -> [Field; 13] {

@@ -1,16 +1,25 @@
 //! The duration of a move: the shortest `T` at which every sample keeps every time-dependent
-//! vehicle and cinematic limit (exactly where a limit with a power law in `T` binds, else to
-//! 0.5% by bisection), then stretched by the director's pace factor; and the move sampled at a
-//! fixed rate.
+//! vehicle and cinematic limit and the link-loss rule (exactly where a limit with a power law in
+//! `T`, or the link-loss rule, binds; else to 0.5% by bisection), then stretched by the
+//! director's pace factor; and the move sampled at a fixed rate.
 //!
 //! Every time-dependent limit (speeds, acceleration, tilt, thrust, body, yaw and gimbal rates)
 //! only grows as `T` shrinks, since the derivatives scale as `T^-1`, `T^-2` and `T^-3`, so
-//! feasibility is monotone in `T` and bisection finds the boundary. The limits that depend only
-//! on the path (gimbal pitch range, geofence) hold at every `T` or at none: they are checked
-//! first and reported with where they fail.
+//! feasibility is monotone in `T` and bisection finds the boundary. So does the link-loss rule
+//! (`core::flight::link_loss`): the drift-and-brake segment of each sample lies along the path's
+//! tangent, whose direction does not depend on `T`, and its length only shrinks as `T` grows, so a
+//! plan that cannot keep its rest points out of the spheres at the shortest flyable duration is
+//! slowed until it can; each sample's own shortest safe duration is a closed form, so where the
+//! rule binds it is found exactly at the search points, and the output samples between them
+//! stretch it further by their own closed forms where they need more. A move no duration up to an
+//! hour makes keep every limit at every output sample is refused as too slow. The limits that
+//! depend only on the path (gimbal pitch range, geofence) hold at every `T` or at none: they are
+//! checked first and reported with where they fail.
 
-use crate::core::flight::{Limit, VehicleProfile, limit_usage};
+use crate::core::flight::link_loss::shortest_safe_duration_at_s;
+use crate::core::flight::{LIMIT_COUNT, Limit, VehicleProfile, limit_usage};
 use crate::core::timing::trajectory::{CameraMove, MoveGeometry, TrajectorySample};
+use crate::core::transition::blend::BlendSubject;
 
 /// Instants of the move checked during the search (the output samples are checked again).
 pub const SEARCH_POINTS: usize = 256;
@@ -28,6 +37,8 @@ const PATH_LIMIT_TOLERANCE: f64 = 1e-9;
 /// bows its height below the look-at line by up to about that, and the Solo gimbal stops at
 /// exactly level. Farther than this, the move is not flyable.
 pub const GIMBAL_SATURATION_MAX_RAD: f64 = 2.0 * std::f64::consts::PI / 180.0;
+/// The most the output samples stretch the duration in one step.
+const MAX_STRETCH: f64 = 2.0;
 /// Below this a move is treated as no move at all, seconds.
 const SHORTEST_DURATION_S: f64 = 1e-3;
 
@@ -91,12 +102,26 @@ fn exceeds(usage: f64, bound: f64) -> bool {
     usage.is_nan() || usage > bound
 }
 
+/// What every sample is checked against: the vehicle profile, and the safety spheres its
+/// link-loss rest points must keep out of.
+#[derive(Clone, Copy)]
+struct Checks<'a> {
+    profile: &'a VehicleProfile,
+    subjects: &'a [BlendSubject],
+}
+
+impl Checks<'_> {
+    fn usage(&self, s: &TrajectorySample) -> [(Limit, f64); LIMIT_COUNT] {
+        limit_usage(&s.flight(), self.profile, self.subjects)
+    }
+}
+
 /// The largest time-dependent usage over `points` at duration `t_s`, and its limit.
-fn worst_scaled(points: &[MoveGeometry], t_s: f64, profile: &VehicleProfile) -> (Limit, f64) {
+fn worst_scaled(points: &[MoveGeometry], t_s: f64, checks: Checks) -> (Limit, f64) {
     let mut worst = (Limit::HorizontalSpeed, 0.0);
     for g in points {
-        let s = commanded(g.at_duration(t_s), profile);
-        for (limit, usage) in limit_usage(&s.flight(), profile) {
+        let s = commanded(g.at_duration(t_s), checks.profile);
+        for (limit, usage) in checks.usage(&s) {
             if limit.scales_with_time() && exceeds(usage, worst.1) {
                 worst = (limit, usage);
             }
@@ -106,10 +131,10 @@ fn worst_scaled(points: &[MoveGeometry], t_s: f64, profile: &VehicleProfile) -> 
 }
 
 /// Each limit's largest use over `samples`, in `Limit::ALL` order.
-fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, f64)> {
+fn peaks(samples: &[TrajectorySample], checks: Checks) -> Vec<(Limit, f64)> {
     let mut peak: Vec<(Limit, f64)> = Limit::ALL.iter().map(|l| (*l, 0.0)).collect();
     for s in samples {
-        for (slot, (_, usage)) in peak.iter_mut().zip(limit_usage(&s.flight(), profile)) {
+        for (slot, (_, usage)) in peak.iter_mut().zip(checks.usage(s)) {
             if exceeds(usage, slot.1) {
                 slot.1 = usage;
             }
@@ -122,10 +147,10 @@ fn peaks(samples: &[TrajectorySample], profile: &VehicleProfile) -> Vec<(Limit, 
 fn path_limits(
     samples: &[TrajectorySample],
     duration_s: f64,
-    profile: &VehicleProfile,
+    checks: Checks,
 ) -> Result<(), TimingError> {
     for s in samples {
-        for (limit, usage) in limit_usage(&s.flight(), profile) {
+        for (limit, usage) in checks.usage(s) {
             if !limit.scales_with_time() && exceeds(usage, 1.0 + PATH_LIMIT_TOLERANCE) {
                 return Err(TimingError::PathLimit {
                     limit,
@@ -136,6 +161,15 @@ fn path_limits(
         }
     }
     Ok(())
+}
+
+/// The time-dependent limit used most in `peak_usage`.
+fn worst_of(peak_usage: &[(Limit, f64)]) -> Limit {
+    let scaled = peak_usage.iter().filter(|(l, _)| l.scales_with_time());
+    let worst = scaled.fold((Limit::HorizontalSpeed, f64::NEG_INFINITY), |a, b| {
+        if exceeds(b.1, a.1) { *b } else { a }
+    });
+    worst.0
 }
 
 /// Whether every time-dependent limit is kept (the others are checked by `path_limits`).
@@ -188,24 +222,42 @@ fn exact_power(limit: Limit) -> Option<i32> {
     }
 }
 
+/// The longest of the link-loss rule's shortest safe durations over `samples` of a move timed at
+/// `duration_s` (each sample's velocity at `T = 1` is its velocity times `duration_s`).
+fn link_loss_needs(samples: &[TrajectorySample], duration_s: f64, checks: Checks) -> f64 {
+    samples
+        .iter()
+        .map(|s| {
+            shortest_safe_duration_at_s(
+                &s.look_from_m,
+                &(s.velocity_m_s * duration_s),
+                &checks.profile.link,
+                checks.subjects,
+            )
+        })
+        .fold(0.0, f64::max)
+}
+
 /// The shortest duration (to `DURATION_PRECISION`) at which `points` keep every time-dependent
 /// limit, and the limit that binds there; `None` when the move does not move at all.
 ///
-/// The limits with exact power laws give a lower bound at once: at `T = 1` a limit used `x`
-/// times over with power `p` needs `T >= x^(1/p)`. Where that bound is itself feasible it is the
-/// answer; otherwise tilt, thrust or body rate bind, and bisection runs from it.
+/// The limits with exact power laws, and the link-loss rule, give a lower bound at once: at
+/// `T = 1` a limit used `x` times over with power `p` needs `T >= x^(1/p)`, and each sample's
+/// drift-and-brake segment fits its free run from `link_loss::shortest_safe_duration_s` on. Where
+/// that bound is itself feasible it is the answer; otherwise tilt, thrust or body rate bind, and
+/// bisection runs from it.
 fn shortest(
     points: &[MoveGeometry],
     at_one_second: &[TrajectorySample],
-    profile: &VehicleProfile,
+    checks: Checks,
 ) -> Result<Option<(f64, Limit)>, TimingError> {
-    let feasible = |t: f64| worst_scaled(points, t, profile).1 <= 1.0;
+    let feasible = |t: f64| worst_scaled(points, t, checks).1 <= 1.0;
     if feasible(SHORTEST_DURATION_S) {
         return Ok(None);
     }
     let mut bound = (SHORTEST_DURATION_S, None);
     for s in at_one_second {
-        for (limit, usage) in limit_usage(&s.flight(), profile) {
+        for (limit, usage) in checks.usage(s) {
             if let Some(power) = exact_power(limit) {
                 let needed = usage.powf(1.0 / power as f64);
                 if needed > bound.0 {
@@ -213,8 +265,20 @@ fn shortest(
                 }
             }
         }
+        let needed = shortest_safe_duration_at_s(
+            &s.look_from_m,
+            &s.velocity_m_s,
+            &checks.profile.link,
+            checks.subjects,
+        );
+        if needed > bound.0 {
+            bound = (needed, Some(Limit::LinkLossRestPoint));
+        }
     }
     if let (t, Some(limit)) = bound {
+        if t.is_nan() || t > LONGEST_DURATION_S {
+            return Err(TimingError::TooSlow { limit });
+        }
         // A hair over, so rounding cannot read the binding limit's exact 1 as above it.
         let t = t * (1.0 + 1e-12);
         if feasible(t) {
@@ -227,7 +291,7 @@ fn shortest(
         lo = hi;
         hi *= 2.0;
         if hi > LONGEST_DURATION_S {
-            let (limit, _) = worst_scaled(points, LONGEST_DURATION_S, profile);
+            let (limit, _) = worst_scaled(points, LONGEST_DURATION_S, checks);
             return Err(TimingError::TooSlow { limit });
         }
     }
@@ -239,19 +303,32 @@ fn shortest(
             lo = mid;
         }
     }
-    Ok(Some((hi, worst_scaled(points, hi, profile).0)))
+    Ok(Some((hi, worst_scaled(points, hi, checks).0)))
 }
 
 /// Time `mv` for `profile`: the shortest flyable duration times the pace factor, sampled at
-/// `rate_hz`. Every output sample keeps every limit.
+/// `rate_hz`. Every output sample keeps every limit, the link-loss rule around the move's own
+/// subjects included.
 pub fn time_move(
     mv: &CameraMove,
     profile: &VehicleProfile,
     rate_hz: f64,
 ) -> Result<TimedTrajectory, TimingError> {
+    time_move_around(mv, profile, rate_hz, &mv.problem.subjects)
+}
+
+/// [`time_move`] with the link-loss rule kept around `subjects` instead of the move's own
+/// subjects; with none, the rule never binds (the timing the vehicle limits alone give).
+pub fn time_move_around(
+    mv: &CameraMove,
+    profile: &VehicleProfile,
+    rate_hz: f64,
+    subjects: &[BlendSubject],
+) -> Result<TimedTrajectory, TimingError> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(TimingError::BadRate(rate_hz));
     }
+    let checks = Checks { profile, subjects };
     let points: Vec<MoveGeometry> = (0..=SEARCH_POINTS)
         .map(|i| mv.geometry(i as f64 / SEARCH_POINTS as f64))
         .collect();
@@ -259,8 +336,8 @@ pub fn time_move(
         .iter()
         .map(|g| commanded(g.at_duration(1.0), profile))
         .collect();
-    path_limits(&at_one_second, 1.0, profile)?;
-    let Some((mut shortest_s, binding)) = shortest(&points, &at_one_second, profile)? else {
+    path_limits(&at_one_second, 1.0, checks)?;
+    let Some((mut shortest_s, binding)) = shortest(&points, &at_one_second, checks)? else {
         let samples = sample(mv, 0.0, rate_hz, profile);
         return Ok(TimedTrajectory {
             timing: Timing {
@@ -268,7 +345,7 @@ pub fn time_move(
                 duration_s: 0.0,
                 pace_factor: profile.pace_factor,
                 binding_limit: None,
-                peak_usage: peaks(&samples, profile),
+                peak_usage: peaks(&samples, checks),
                 gimbal_saturation_rad: saturation(&samples),
             },
             rate_hz,
@@ -277,12 +354,25 @@ pub fn time_move(
     };
     // The output samples fall between the search points: stretch until they keep every limit,
     // both at the shortest duration itself (so it does not depend on the pace) and at the
-    // paced one.
+    // paced one. Where a path passes close by a sphere the link-loss rule can peak sharply
+    // between search points, so the stretch goes straight to what the output samples' own
+    // closed forms ask, at most doubling at a time: stretched, the samples fall elsewhere, and a
+    // sample that happened to land on a sharp peak need not set the duration.
     loop {
         let fastest = sample(mv, shortest_s, rate_hz, profile);
-        path_limits(&fastest, shortest_s, profile)?;
-        if !keeps_scaled(&peaks(&fastest, profile)) && shortest_s < LONGEST_DURATION_S {
-            shortest_s *= 1.0 + DURATION_PRECISION;
+        path_limits(&fastest, shortest_s, checks)?;
+        let fastest_usage = peaks(&fastest, checks);
+        if !keeps_scaled(&fastest_usage) {
+            if shortest_s >= LONGEST_DURATION_S {
+                return Err(TimingError::TooSlow {
+                    limit: worst_of(&fastest_usage),
+                });
+            }
+            let needed_s = link_loss_needs(&fastest, shortest_s, checks) * (1.0 + 1e-12);
+            shortest_s = needed_s.clamp(
+                shortest_s * (1.0 + DURATION_PRECISION),
+                shortest_s * MAX_STRETCH,
+            );
             continue;
         }
         let duration_s = shortest_s * profile.pace_factor;
@@ -291,9 +381,14 @@ pub fn time_move(
         } else {
             sample(mv, duration_s, rate_hz, profile)
         };
-        path_limits(&samples, duration_s, profile)?;
-        let peak_usage = peaks(&samples, profile);
-        if keeps_scaled(&peak_usage) || duration_s > LONGEST_DURATION_S {
+        path_limits(&samples, duration_s, checks)?;
+        let peak_usage = peaks(&samples, checks);
+        if !keeps_scaled(&peak_usage) && duration_s > LONGEST_DURATION_S {
+            return Err(TimingError::TooSlow {
+                limit: worst_of(&peak_usage),
+            });
+        }
+        if keeps_scaled(&peak_usage) {
             return Ok(TimedTrajectory {
                 timing: Timing {
                     shortest_duration_s: shortest_s,

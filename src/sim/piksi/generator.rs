@@ -17,7 +17,7 @@ use sbp::Sbp;
 use super::SimError;
 use super::imu::{ImuConfig, SimImu};
 use super::messages::{self, EpochSolution, WEEK_MS};
-use super::motion::{Motion, MotionTarget, Trajectory};
+use super::motion::{Motion, MotionTarget, PoseSample, Trajectory};
 use super::noise::{ErrorProcess, NoiseProfile};
 use super::truth::{Truth, truth_of};
 use crate::core::geometry::Vec3;
@@ -208,6 +208,15 @@ impl SimPiksi {
             Ok(())
         } else {
             Err(SimError::NotInteractive)
+        }
+    }
+
+    /// Follow an externally supplied pose from now on (external scripts only).
+    pub fn push_pose(&mut self, sample: PoseSample) -> Result<(), SimError> {
+        if self.trajectory.push_pose(sample) {
+            Ok(())
+        } else {
+            Err(SimError::NotExternal)
         }
     }
 

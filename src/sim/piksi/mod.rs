@@ -4,7 +4,8 @@
 //! Files, one concern each:
 //! - `generator`: [`SimPiksi`], the pure seeded generator (schedule, fix modes, forcing and
 //!   recovery) and its [`PiksiConfig`];
-//! - `motion`: the motion scripts (standing, swaying, walking, head turn, interactive);
+//! - `motion`: the motion scripts (standing, swaying, walking, head turn, interactive, and
+//!   external: following pose samples pushed in, as a simulated vehicle carrying it does);
 //! - `jet`: values with their first and second derivatives, so scripts, velocities and IMU
 //!   readings agree;
 //! - `truth`: the [`Truth`] at an instant (head, antenna, attitude, body rate, specific force);
@@ -31,7 +32,7 @@ use std::net::SocketAddr;
 pub use generator::{FixRequest, PiksiConfig, SimPiksi};
 pub use imu::{ImuConfig, ImuNoise};
 pub use link::LinkImpairment;
-pub use motion::{EYE_HEIGHT_M, Motion, MotionScript, MotionTarget};
+pub use motion::{EYE_HEIGHT_M, Motion, MotionScript, MotionTarget, PoseSample};
 pub use noise::{AxisNoise, CEP95_OVER_SIGMA, ModeNoise, NoiseProfile};
 pub use truth::{GRAVITY_M_S2, Truth};
 pub use udp::{EmitterStats, PiksiControl, PiksiEmitter};
@@ -43,6 +44,8 @@ pub enum SimError {
     NotLoopback(SocketAddr),
     #[error("only an interactive motion script takes a target")]
     NotInteractive,
+    #[error("only an external motion script takes pose samples")]
+    NotExternal,
     #[error("simulator socket or thread: {0}")]
     Io(#[from] std::io::Error),
 }

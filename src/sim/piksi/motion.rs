@@ -5,7 +5,8 @@
 //! walk toward a settable target) and their evaluation as jets ([`super::jet`]), so every
 //! position comes with its exact velocity and acceleration and every angle with its rates. All
 //! scripts are C2 or smoother: sums of sines, and for the interactive mode quintic segments that
-//! start from the current position, velocity and acceleration. Angles: `heading_rad` is the
+//! start from the current position, velocity and acceleration. The external script is driven
+//! from outside (a simulated vehicle carrying the receiver) with [`PoseSample`]s. Angles: `heading_rad` is the
 //! compass heading of the gaze (clockwise from north), `pitch_rad` nose up, `roll_rad` right side
 //! down (the Piksi body frame: x forward, y right, z down; yaw-pitch-roll from NED).
 
@@ -33,6 +34,11 @@ pub enum MotionScript {
     /// Standing until told to go: each [`MotionTarget`] starts a quintic walk from the current
     /// state to the target, peaking near `speed_m_s` and turning at most about `yaw_rate_rad_s`.
     Interactive { speed_m_s: f64, yaw_rate_rad_s: f64 },
+    /// Driven from outside ([`Trajectory::push_pose`]): the pose at `t` is the latest
+    /// [`PoseSample`] at or before `t` carried forward by its rates (position to second order);
+    /// before the first sample, standing at the start. Samples place the head centre itself (no
+    /// eye height is added): the point the lever arm leads to from the antenna.
+    External,
 }
 
 impl MotionScript {
@@ -92,6 +98,27 @@ pub struct MotionTarget {
     pub ground_m: Vec3,
     pub heading_rad: f64,
 }
+
+/// One pose of an externally driven wearer ([`MotionScript::External`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PoseSample {
+    pub t_s: f64,
+    /// The head centre (for a vehicle: its centre), ENU metres.
+    pub position_m: Vec3,
+    pub velocity_m_s: Vec3,
+    pub accel_m_s2: Vec3,
+    /// Compass heading (clockwise from north), pitch (nose up) and roll (right side down).
+    pub heading_rad: f64,
+    pub pitch_rad: f64,
+    pub roll_rad: f64,
+    /// Their time derivatives.
+    pub heading_rate_rad_s: f64,
+    pub pitch_rate_rad_s: f64,
+    pub roll_rate_rad_s: f64,
+}
+
+/// Pose samples an external trajectory keeps (the older are dropped).
+const MAX_POSE_SAMPLES: usize = 1024;
 
 /// The head centre (ENU) and the Euler angles, as jets at one time.
 #[derive(Clone, Copy, Debug)]
@@ -157,6 +184,8 @@ pub struct Trajectory {
     motion: Motion,
     /// Interactive walks, by start time; truth before the first is the start pose.
     segments: Vec<Segment>,
+    /// External poses, by time.
+    poses: std::collections::VecDeque<PoseSample>,
 }
 
 /// Rest-to-rest quintics peak at 15/8 of their mean rate.
@@ -169,11 +198,53 @@ impl Trajectory {
         Self {
             motion,
             segments: Vec::new(),
+            poses: std::collections::VecDeque::new(),
         }
     }
 
     pub fn motion(&self) -> &Motion {
         &self.motion
+    }
+
+    /// Add an external pose (external scripts only; false otherwise). A sample older than the
+    /// latest replaces the samples after it.
+    pub fn push_pose(&mut self, sample: PoseSample) -> bool {
+        if self.motion.script != MotionScript::External {
+            return false;
+        }
+        while self.poses.back().is_some_and(|p| p.t_s >= sample.t_s) {
+            self.poses.pop_back();
+        }
+        self.poses.push_back(sample);
+        while self.poses.len() > MAX_POSE_SAMPLES {
+            self.poses.pop_front();
+        }
+        true
+    }
+
+    /// The external pose at `t_s`, if any sample has come.
+    fn external_at(&self, t_s: f64) -> Option<HeadJets> {
+        let after = self.poses.partition_point(|p| p.t_s <= t_s);
+        let sample = self.poses.get(after.saturating_sub(1))?;
+        let dt = (t_s - sample.t_s).max(0.0);
+        let axis = |k: usize| Jet {
+            value: sample.position_m[k]
+                + sample.velocity_m_s[k] * dt
+                + 0.5 * sample.accel_m_s2[k] * dt * dt,
+            rate: sample.velocity_m_s[k] + sample.accel_m_s2[k] * dt,
+            accel: sample.accel_m_s2[k],
+        };
+        let angle = |value: f64, rate: f64| Jet {
+            value: value + rate * dt,
+            rate,
+            accel: 0.0,
+        };
+        Some(HeadJets {
+            head_m: [axis(0), axis(1), axis(2)],
+            heading_rad: angle(sample.heading_rad, sample.heading_rate_rad_s),
+            pitch_rad: angle(sample.pitch_rad, sample.pitch_rate_rad_s),
+            roll_rad: angle(sample.roll_rad, sample.roll_rate_rad_s),
+        })
     }
 
     /// Start walking to `target` at `now_s` (interactive scripts only; false otherwise).
@@ -267,6 +338,9 @@ impl Trajectory {
                 let head_m = [ground[0], ground[1], ground[2] + m.eye_height_m];
                 level(head_m, heading)
             }
+            MotionScript::External => self.external_at(t_s).unwrap_or_else(|| {
+                level(still(m.start_ground_m), Jet::constant(m.start_heading_rad))
+            }),
         }
     }
 
@@ -366,6 +440,48 @@ mod tests {
             .map(|i| super::super::jet::rate3(&t.at(1.0 + i as f64 * 0.05).head_m).norm())
             .fold(0.0, f64::max);
         assert!(peak < 1.3, "peak {peak} m/s");
+    }
+
+    #[test]
+    fn external_poses_are_carried_forward_and_only_external_takes_them() {
+        let sample = PoseSample {
+            t_s: 1.0,
+            position_m: Vec3::new(1.0, 2.0, 3.0),
+            velocity_m_s: Vec3::new(1.0, 0.0, 0.0),
+            accel_m_s2: Vec3::new(0.0, 2.0, 0.0),
+            heading_rad: 0.5,
+            pitch_rad: 0.1,
+            roll_rad: -0.1,
+            heading_rate_rad_s: 0.2,
+            pitch_rate_rad_s: 0.0,
+            roll_rate_rad_s: 0.0,
+        };
+        let mut standing = Trajectory::new(Motion::new(MotionScript::Standing, Vec3::zeros(), 0.0));
+        assert!(!standing.push_pose(sample));
+        let mut t = Trajectory::new(Motion::new(MotionScript::External, Vec3::zeros(), 0.3));
+        let before = t.at(0.5);
+        assert_eq!(
+            super::super::jet::value3(&before.head_m),
+            Vec3::new(0.0, 0.0, EYE_HEIGHT_M)
+        );
+        assert!(t.push_pose(sample));
+        let pose = t.at(1.5);
+        let head = super::super::jet::value3(&pose.head_m);
+        assert!(
+            (head - Vec3::new(1.5, 2.25, 3.0)).norm() < 1e-12,
+            "{head:?}"
+        );
+        assert!((super::super::jet::rate3(&pose.head_m) - Vec3::new(1.0, 1.0, 0.0)).norm() < 1e-12);
+        assert!((pose.heading_rad.value - 0.6).abs() < 1e-12);
+        // A newer sample takes over; an older one replaces what came after it.
+        assert!(t.push_pose(PoseSample { t_s: 2.0, ..sample }));
+        assert!((super::super::jet::value3(&t.at(2.0).head_m) - sample.position_m).norm() < 1e-12);
+        assert!(t.push_pose(PoseSample {
+            t_s: 0.5,
+            position_m: Vec3::zeros(),
+            ..sample
+        }));
+        assert_eq!(t.poses.len(), 1);
     }
 
     #[test]

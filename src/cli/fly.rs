@@ -1,0 +1,347 @@
+//! `cinepilot fly`: connect to a vehicle (or start the simulated Solo), optionally take off,
+//! then for each `--to SHOT` plan from the vehicle's current pose, show the plan, stream it and
+//! report its tracking error; end with the summary line of DESIGN section 7. Ctrl-C is
+//! abort-and-hold. With no field configuration the vehicle's home is the ENU origin and the
+//! subjects come from the scene.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use serde_json::json;
+
+use crate::cli::CliError;
+use crate::core::flight::profile::GimbalProtocol;
+use crate::core::geometry::Vec3;
+use crate::core::model::{CameraPose, Scene};
+use crate::core::plan::{PlanSettings, plan_move};
+use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
+use crate::core::transition::solver::BlendWorkspace;
+use crate::files::{default_vehicle_path, load_scene, load_vehicle};
+use crate::link::setpoint::{GimbalCommand, WorldFrame};
+use crate::link::signing::{Signing, load_key};
+use crate::link::{LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold};
+use crate::sim::{SoloConfig, SoloServer};
+use crate::tracking::GeodeticOrigin;
+
+#[derive(Debug, Args)]
+pub struct FlyArgs {
+    /// The vehicle: udpin:HOST:PORT, udpout:HOST:PORT, tcpout:HOST:PORT or serial:DEV:BAUD.
+    /// Without it, the simulated Solo is started on 127.0.0.1.
+    #[arg(long, value_name = "URL")]
+    pub vehicle: Option<String>,
+    /// The scene (subjects, camera).
+    #[arg(long, value_name = "FILE")]
+    pub scene: PathBuf,
+    /// The shots to fly to, in order: SHOT, or SHOT:NAME to frame that subject.
+    #[arg(long = "to", value_name = "SHOT[:NAME]", required = true, value_parser = parse_target)]
+    pub to: Vec<(ShotType, Option<String>)>,
+    /// The subject single-subject shots frame when a --to names none (default: the first).
+    #[arg(long, value_name = "NAME")]
+    pub primary: Option<String>,
+    /// Arm and take off to this height above home first (an explicit director action).
+    #[arg(long, value_name = "M")]
+    pub takeoff: Option<f64>,
+    /// Vehicle profile (default assets/vehicles/solo.toml).
+    #[arg(long = "vehicle-profile", value_name = "FILE")]
+    pub vehicle_profile: Option<PathBuf>,
+    /// The ENU origin (the RTK base station): latitude, longitude (degrees), height (m). Without
+    /// it the vehicle's home is the origin (the simulated Solo's own origin when fly starts it).
+    #[arg(long, num_args = 3, value_names = ["LAT", "LON", "ALT"], allow_negative_numbers = true)]
+    pub base: Option<Vec<f64>>,
+    /// Where the session's .tlog goes.
+    #[arg(long, value_name = "DIR", default_value = "tlogs")]
+    pub tlog_dir: PathBuf,
+    /// MAVLink 2 signing key (32 bytes or 64 hex digits); outgoing frames are signed.
+    #[arg(long, value_name = "FILE")]
+    pub signing_key: Option<PathBuf>,
+    /// With --signing-key: drop unsigned frames from the vehicle.
+    #[arg(long, requires = "signing_key")]
+    pub require_signed: bool,
+}
+
+fn parse_target(s: &str) -> Result<(ShotType, Option<String>), String> {
+    let (shot, name) = match s.split_once(':') {
+        Some((shot, name)) => (shot, Some(name.to_string())),
+        None => (s, None),
+    };
+    Ok((crate::cli::shot::parse_shot_type(shot)?, name))
+}
+
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
+/// Shots and plans keep this much further from every subject than its d_min, metres: the
+/// vehicle follows its setpoints to within centimetres in calm air (0.1 m with acceleration
+/// feed-forward, as measured on ArduCopter SITL) and gusts add more, so a plan that grazes a
+/// sphere would be flown a little inside it.
+pub const FLIGHT_MARGIN_M: f64 = 0.3;
+const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
+/// Distance from the camera to its look-at point when the vehicle's own pose starts a move.
+const LOOK_DISTANCE_M: f64 = 5.0;
+
+/// The vehicle's current camera pose in the world frame.
+fn current_pose(session: &Session, world: &WorldFrame, scene: &Scene) -> Option<CameraPose> {
+    let state = session.state();
+    let p = state.position?.value;
+    let mut from = world
+        .origin
+        .enu_m(p.lat_deg, p.lon_deg, world.origin.height_m);
+    from.z = world.home_m.z + p.relative_alt_m;
+    let yaw_ned = state.attitude.map_or(0.0, |a| a.value.yaw_rad);
+    let yaw_enu = std::f64::consts::FRAC_PI_2 - yaw_ned;
+    let pitch = state.gimbal_pitch_rad.map_or(0.0, |g| g.value);
+    let dir = Vec3::new(
+        pitch.cos() * yaw_enu.cos(),
+        pitch.cos() * yaw_enu.sin(),
+        pitch.sin(),
+    );
+    Some(CameraPose {
+        look_from_m: from,
+        look_at_m: from + dir * LOOK_DISTANCE_M,
+        fov_rad: scene.camera.fov_max_rad,
+    })
+}
+
+/// Closest approach of `p` to any safety sphere (distance minus d_min), metres.
+fn clearance_m(scene: &Scene, p: &Vec3) -> f64 {
+    scene
+        .subjects
+        .iter()
+        .map(|s| (p - s.position_m).norm() - s.d_min_m)
+        .fold(f64::INFINITY, f64::min)
+}
+
+pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
+    let scene = load_scene(&args.scene)?;
+    let mut planning_scene = scene.clone();
+    for s in &mut planning_scene.subjects {
+        s.d_min_m += FLIGHT_MARGIN_M;
+    }
+    let profile = load_vehicle(
+        &args
+            .vehicle_profile
+            .clone()
+            .unwrap_or_else(default_vehicle_path),
+    )?;
+    let subject = |name: &String| {
+        scene.subject_index(name).ok_or_else(|| {
+            CliError::BadInput(format!(
+                "{}: no subject called {name}",
+                args.scene.display()
+            ))
+        })
+    };
+    let default_primary = args.primary.as_ref().map(subject).transpose()?;
+    let side = session_side(&planning_scene).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
+    let shots = args
+        .to
+        .iter()
+        .map(|(shot, name)| {
+            let primary = match name {
+                Some(n) => Some(subject(n)?),
+                None => default_primary,
+            };
+            let request = ShotRequest {
+                shot: *shot,
+                primary,
+                side: Some(side),
+            };
+            compose(&planning_scene, library, &request)
+                .map_err(|e| CliError::NoSafeResult(format!("no {} shot: {e}", shot.as_str())))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let signing = match &args.signing_key {
+        Some(path) => Some(Signing {
+            key: load_key(path).map_err(CliError::BadInput)?,
+            link_id: 1,
+            require_signed: args.require_signed,
+        }),
+        None => None,
+    };
+
+    // The vehicle, or the simulated Solo standing under the first shot's camera.
+    let url = match &args.vehicle {
+        Some(u) => LinkUrl::parse(u).map_err(|e| CliError::BadInput(format!("--vehicle: {e}")))?,
+        None => LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid connection string"),
+    };
+    let mut settings = SessionSettings::new(url);
+    settings.tlog_dir = Some(args.tlog_dir.clone());
+    settings.signing = signing;
+    let session = Arc::new(
+        Session::open(settings)
+            .map_err(|e| CliError::BadInput(format!("cannot open the vehicle link: {e}")))?,
+    );
+    let _sim = match &args.vehicle {
+        Some(_) => None,
+        None => {
+            let gcs = session.local_addr().expect("a UDP link has an address");
+            let mut config = SoloConfig::with_gcs(gcs);
+            config.home = crate::sim::solo::DEFAULT_HOME;
+            let first = shots[0].pose.look_from_m;
+            config.start_m = Vec3::new(first.x, first.y, 0.0);
+            config.profile = profile.clone();
+            Some(SoloServer::spawn(config).map_err(|e| CliError::BadInput(e.to_string()))?)
+        }
+    };
+    let fail = |e: crate::link::LinkError| CliError::NoSafeResult(e.to_string());
+    session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
+    eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
+    session.request_telemetry().map_err(fail)?;
+    session
+        .configure_guided_timeout(profile.link.guid_timeout_s)
+        .map_err(fail)?;
+    let deadline = Instant::now() + CONNECT_TIMEOUT;
+    while session.state().position.is_none() || session.state().home.is_none() {
+        if Instant::now() > deadline {
+            return Err(CliError::NoSafeResult(
+                "the vehicle reports no position or home".into(),
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // The ENU origin: the field's base station (the simulated Solo's boot origin), or with no
+    // field configuration the vehicle's home. Home moves when the vehicle arms, so the frame
+    // is read again before every move.
+    let base = match (&args.base, &args.vehicle) {
+        (Some(b), _) => Some(GeodeticOrigin {
+            lat_deg: b[0],
+            lon_deg: b[1],
+            height_m: b[2],
+        }),
+        (None, Some(_)) => None,
+        (None, None) => Some(crate::sim::solo::DEFAULT_HOME),
+    };
+    let world_now = || {
+        let home = session.state().home.expect("checked").value;
+        match base {
+            Some(origin) => WorldFrame {
+                origin,
+                home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
+            },
+            None => WorldFrame {
+                origin: GeodeticOrigin {
+                    lat_deg: home.lat_deg,
+                    lon_deg: home.lon_deg,
+                    height_m: home.alt_msl_m,
+                },
+                home_m: Vec3::zeros(),
+            },
+        }
+    };
+    if let Some(h) = args.takeoff {
+        if !(h.is_finite() && h > 0.0 && h <= profile.geofence.max_altitude_m) {
+            return Err(CliError::BadInput(format!(
+                "--takeoff: {h} m is not a take-off height"
+            )));
+        }
+        session.take_off(h, Duration::from_secs(60)).map_err(fail)?;
+        eprintln!("fly: took off to {h} m");
+    }
+
+    let interrupted = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupted.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    }
+    let gimbal = match profile.link.gimbal_protocol {
+        GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
+        GimbalProtocol::MountControl => GimbalCommand::MountControl,
+    };
+    let plan_settings = PlanSettings {
+        rate_hz: profile.link.setpoint_rate_hz,
+        ..PlanSettings::default()
+    };
+    let mut workspace = BlendWorkspace::default();
+    let (mut squared, mut compared, mut worst, mut jitter_p99_ms) = (0.0, 0usize, 0.0f64, 0.0f64);
+    let mut min_clearance = f64::INFINITY;
+    let mut abort_confirm_ms: Option<f64> = None;
+    let mut transitions = 0;
+    for ((shot_type, _), shot) in args.to.iter().zip(&shots) {
+        let world = world_now();
+        let mut from = current_pose(&session, &world, &scene)
+            .ok_or_else(|| CliError::NoSafeResult("the vehicle's pose is unknown".into()))?;
+        // The move starts facing the shot's look-at point (the vehicle turns to it at its own
+        // yaw rate as the stream starts): an arbitrary current view direction would bend the
+        // look-at path past the gimbal's stops.
+        from.look_at_m = shot.pose.look_at_m;
+        // ... but never above the level: the gimbal cannot look up.
+        from.look_at_m.z = from.look_at_m.z.min(from.look_from_m.z);
+        let plan = plan_move(
+            &planning_scene,
+            &from,
+            &shot.pose,
+            side,
+            &profile,
+            &plan_settings,
+            &mut workspace,
+        )
+        .map_err(|e| CliError::NoSafeResult(format!("to {}: {e}", shot_type.as_str())))?;
+        let timing = &plan.trajectory.timing;
+        eprintln!(
+            "fly: to {}: {:.1} s ({}), clearance {:.2} m",
+            shot_type.as_str(),
+            timing.duration_s,
+            timing
+                .binding_limit
+                .map_or("no binding limit", |l| l.as_str()),
+            plan.blend.min_clearance_m
+        );
+        let stream = Stream::start(
+            session.clone(),
+            plan.trajectory.clone(),
+            StreamSettings { world, gimbal },
+            None,
+        )
+        .map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
+        while !stream.is_finished() {
+            if interrupted.load(Ordering::SeqCst) {
+                let took = abort_and_hold(&session, Some(&stream.abort_handle()), BRAKE_TIMEOUT)
+                    .map_err(fail)?;
+                abort_confirm_ms = Some(took.as_secs_f64() * 1000.0);
+                break;
+            }
+            if let Some(pose) = current_pose(&session, &world, &scene) {
+                min_clearance = min_clearance.min(clearance_m(&scene, &pose.look_from_m));
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let report = stream.join();
+        transitions += 1;
+        squared += report.tracking_rms_m.powi(2) * report.compared as f64;
+        compared += report.compared;
+        worst = worst.max(report.tracking_max_m);
+        jitter_p99_ms = jitter_p99_ms.max(report.jitter_p99_ms);
+        writeln!(
+            out,
+            "{}",
+            json!({"transition": transitions, "to": shot_type.as_str(),
+                   "duration_s": timing.duration_s,
+                   "binding_limit": timing.binding_limit.map(|l| l.as_str()),
+                   "sent": report.sent, "planned": report.planned, "stopped": report.stopped,
+                   "tracking_rms_m": report.tracking_rms_m, "tracking_max_m": report.tracking_max_m,
+                   "stream_jitter_p99_ms": report.jitter_p99_ms})
+        )?;
+        if abort_confirm_ms.is_some() {
+            break;
+        }
+        // Let the vehicle settle on the shot before the next move starts from its pose.
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    let rms = if compared > 0 {
+        (squared / compared as f64).sqrt()
+    } else {
+        0.0
+    };
+    writeln!(
+        out,
+        "{}",
+        json!({"summary": {"transitions": transitions, "tracking_rms_m": rms,
+                           "tracking_max_m": worst,
+                           "min_clearance_m": if min_clearance.is_finite() { min_clearance } else { 0.0 },
+                           "stream_jitter_p99_ms": jitter_p99_ms,
+                           "abort_confirm_ms": abort_confirm_ms}})
+    )?;
+    Ok(())
+}
