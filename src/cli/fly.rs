@@ -251,6 +251,8 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     };
     let plan_settings = PlanSettings {
         rate_hz: profile.link.setpoint_rate_hz,
+        // The drift-and-brake point must stay out of the true spheres, not the grown ones.
+        rest_point_allowance_m: FLIGHT_MARGIN_M,
         ..PlanSettings::default()
     };
     let mut workspace = BlendWorkspace::default();

@@ -187,6 +187,7 @@ fn run_scene(
         lambda: args.lambda,
         v_max: args.v_max,
         rate_hz: args.rate,
+        rest_point_allowance_m: 0.0,
     };
     let started = Instant::now();
     let planned = plan_move(

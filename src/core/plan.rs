@@ -4,7 +4,9 @@
 use crate::core::flight::VehicleProfile;
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
-use crate::core::timing::{CameraMove, DEFAULT_RATE_HZ, TimedTrajectory, TimingError, time_move};
+use crate::core::timing::{
+    CameraMove, DEFAULT_RATE_HZ, TimedTrajectory, TimingError, time_move, time_move_around,
+};
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, BlendSubject, DEFAULT_LAMBDA, DEFAULT_SAMPLES, DEFAULT_V_MAX,
     InvalidProblem,
@@ -18,6 +20,10 @@ pub struct PlanSettings {
     pub lambda: f64,
     pub v_max: f64,
     pub rate_hz: f64,
+    /// How far inside the planning spheres the link-loss rest point may reach, metres: a caller
+    /// that grew every `d_min` by a flight margin keeps the rest point outside the true
+    /// spheres only (0: outside the spheres as given).
+    pub rest_point_allowance_m: f64,
 }
 
 impl Default for PlanSettings {
@@ -27,6 +33,7 @@ impl Default for PlanSettings {
             lambda: DEFAULT_LAMBDA,
             v_max: DEFAULT_V_MAX,
             rate_hz: DEFAULT_RATE_HZ,
+            rest_point_allowance_m: 0.0,
         }
     }
 }
@@ -102,7 +109,20 @@ pub fn plan_move(
         look_at_m: [from.look_at_m, to.look_at_m],
         fov_rad: [from.fov_rad, to.fov_rad],
     };
-    let trajectory = time_move(&mv, profile, settings.rate_hz)?;
+    let trajectory = if settings.rest_point_allowance_m > 0.0 {
+        let true_spheres: Vec<BlendSubject> = mv
+            .problem
+            .subjects
+            .iter()
+            .map(|s| BlendSubject {
+                position_m: s.position_m,
+                d_min_m: (s.d_min_m - settings.rest_point_allowance_m).max(0.0),
+            })
+            .collect();
+        time_move_around(&mv, profile, settings.rate_hz, &true_spheres)?
+    } else {
+        time_move(&mv, profile, settings.rate_hz)?
+    };
     Ok(Plan {
         problem,
         blend,
