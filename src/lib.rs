@@ -7,16 +7,15 @@
 //! | [`core`] | models, geometry, the normative projection, canonical shot composition, the transition blend problem and its solver, flight limits (differential flatness, vehicle profiles), tracker state estimation (a constant-velocity Kalman filter, an IMU attitude filter), timing (easing, duration search, timed trajectories) and whole shot-to-shot plans — pure: no I/O, no clock, no UI | nalgebra, clarabel, serde derives |
 //! | [`files`] | reading scene, blend-problem, shot-library, vehicle-profile and field-configuration files (TOML or JSON), turning every problem into one message naming the file, field and line | `core` |
 //! | [`tracking`] | Piksi SBP trackers: framing and decoding with counts (payloads by the `sbp` crate), sources (TCP, UDP, serial, recordings), per-tracker estimation (epochs, the core's Kalman and attitude filters, lever arm, health), the service (a thread per tracker, wait-free snapshots, events, waker, reconnection) and tracked subjects for the planner | `sbp`, `map_3d`, `core` |
-//! | [`link`] | the vehicle link: MAVLink framing with counts and `.tlog` records (in progress, issue 5) | `mavlink`, `core` |
-//! | [`sim`] | simulated field hardware on loopback: Piksi trackers (a pure seeded SBP generator with motion scripts, the paper's Table 1 noise and ground truth; a paced UDP emitter thread with run-time control of fix, loss, delay and target) | `tracking`, `core`, `sbp`, `rand` |
+//! | [`link`] | the vehicle link: connection strings and sockets, MAVLink framing with counts, `.tlog` records, the vehicle's state, setpoints, the session (heartbeat, commands retried until acknowledged, modes confirmed, parameters), steady-rate streaming, abort-and-hold, signing | `mavlink`, `core`, `tracking` (the ENU origin) |
+//! | [`sim`] | simulated field hardware on loopback: Piksi trackers (a pure seeded SBP generator with motion scripts, the paper's Table 1 noise and ground truth; a paced UDP emitter thread with run-time control of fix, loss, delay and target) and the Solo (ArduCopter modes, shaping and control, telemetry, a MAVLink UDP server) | `tracking`, `core`, `sbp`, `mavlink`, `rand` |
 //! | [`report`] | the paper's evaluations reproduced in simulation on the product's own paths: tracking (Table 1's stationary and loop-closure trials, the world- and screen-space error of shots planned from RTK and conventional estimates), as markdown and CSV tables and PNG plots | `sim`, `tracking`, `core`, `plotters` |
 //! | [`cli`] | the `cinepilot` subcommands and their output formats (DESIGN section 7) | everything above |
 //!
 //! Dependencies point one way: `core` uses nothing else in the crate; adapters (`files`,
-//! `tracking`) use `core`; `sim` and `report` use the adapters; `cli` drives them all. `main.rs`
-//! only parses arguments and is the one place errors become exit codes. The vehicle link and the
-//! console join the same map: the link as an adapter around `core`, the UI reading snapshots and
-//! sending commands.
+//! `tracking`, `link`) use `core`; `sim` and `report` use the adapters; `cli` drives them all.
+//! `main.rs` only parses arguments and is the one place errors become exit codes. The console
+//! joins the same map, reading snapshots and sending commands.
 
 pub mod cli;
 pub mod core;
