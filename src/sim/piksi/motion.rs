@@ -10,7 +10,7 @@
 //! compass heading of the gaze (clockwise from north), `pitch_rad` nose up, `roll_rad` right side
 //! down (the Piksi body frame: x forward, y right, z down; yaw-pitch-roll from NED).
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 use super::jet::{Jet, Jet3};
 use crate::core::geometry::Vec3;
@@ -364,15 +364,8 @@ impl Trajectory {
     }
 }
 
-/// `angle_rad` wrapped to (-pi, pi].
-pub fn wrap_pi(angle_rad: f64) -> f64 {
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    }
-}
+/// An angle wrapped to (-pi, pi] (the core's).
+pub use crate::core::attitude::wrap_pi;
 
 #[cfg(test)]
 mod tests {
@@ -486,7 +479,7 @@ mod tests {
 
     #[test]
     fn wrap_pi_wraps() {
-        assert!((wrap_pi(3.0 * PI) - PI).abs() < 1e-12);
+        assert!((wrap_pi(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
         assert!((wrap_pi(-0.5) + 0.5).abs() < 1e-12);
         assert!((wrap_pi(TAU + 0.25) - 0.25).abs() < 1e-12);
     }

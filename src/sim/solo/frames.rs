@@ -7,7 +7,7 @@
 //! [`GeodeticOrigin`]'s (`map_3d`). Altitudes: the simulator has no geoid, so "MSL" altitudes
 //! on the wire are the WGS84 heights of the home's frame; relative altitudes are above home.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 use crate::core::geometry::Vec3;
 use crate::tracking::GeodeticOrigin;
@@ -25,15 +25,8 @@ pub fn ned_to_enu(v: &Vec3) -> Vec3 {
     Vec3::new(v.y, v.x, -v.z)
 }
 
-/// `angle_rad` wrapped to (-pi, pi].
-pub fn wrap_pi(angle_rad: f64) -> f64 {
-    let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI {
-        wrapped + TAU
-    } else {
-        wrapped
-    }
-}
+/// An angle wrapped to (-pi, pi] (the core's).
+pub use crate::core::attitude::wrap_pi;
 
 /// `angle_rad` wrapped to [0, 2 pi).
 pub fn wrap_two_pi(angle_rad: f64) -> f64 {
