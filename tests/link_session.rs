@@ -35,6 +35,8 @@ struct FakeVehicle {
     addr: SocketAddr,
     mode: Arc<AtomicU32>,
     received: Received,
+    /// Stop sending anything (the vehicle's radio dies).
+    mute: Arc<AtomicBool>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -66,7 +68,8 @@ impl FakeVehicle {
         let mode = Arc::new(AtomicU32::new(0));
         let received = Arc::new(Mutex::new(Vec::new()));
         let stop = Arc::new(AtomicBool::new(false));
-        let (m, r, s) = (mode.clone(), received.clone(), stop.clone());
+        let mute = Arc::new(AtomicBool::new(false));
+        let (m, r, s, quiet) = (mode.clone(), received.clone(), stop.clone(), mute.clone());
         let thread = std::thread::spawn(move || {
             let mut framer = MavFramer::new();
             let mut peer = None;
@@ -106,6 +109,7 @@ impl FakeVehicle {
                 }
                 if let Some(p) = peer
                     && Instant::now() >= next_beat
+                    && !quiet.load(Ordering::SeqCst)
                 {
                     let beat = heartbeat(m.load(Ordering::SeqCst));
                     let _ = socket.send_to(&encode_v2(VEHICLE, &beat), p);
@@ -117,6 +121,7 @@ impl FakeVehicle {
             addr,
             mode,
             received,
+            mute,
             stop,
             thread: Some(thread),
         }
@@ -274,6 +279,40 @@ fn abort_and_hold_stops_the_stream_before_brake_and_waits_for_the_heartbeat() {
         })
         .count();
     assert_eq!(late, 0, "setpoints after BRAKE");
+}
+
+#[test]
+fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
+    let vehicle = FakeVehicle::start(0, Vec::new());
+    let session = Arc::new(session_to(&vehicle, None));
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    let world = WorldFrame {
+        origin: cinepilot::tracking::GeodeticOrigin {
+            lat_deg: 37.4275,
+            lon_deg: -122.1697,
+            height_m: 30.0,
+        },
+        home_m: cinepilot::core::geometry::Vec3::zeros(),
+    };
+    let stream = Stream::start(
+        session.clone(),
+        support_trajectory(),
+        StreamSettings {
+            world,
+            gimbal: GimbalCommand::ManagerV2,
+        },
+        Some(cinepilot::link::link_guard(session.clone(), 120.0, 300.0)),
+    )
+    .expect("streams");
+    std::thread::sleep(Duration::from_millis(300));
+    vehicle.mute.store(true, Ordering::SeqCst);
+    let report = stream.join();
+    let reason = report.stopped.clone().expect("stopped by the guard");
+    assert!(reason.starts_with("link lost"), "{reason}");
+    // Two seconds of silence, then the next tick stops it: well before the 4 s plan ends.
+    assert!(report.sent < report.planned, "{report:?}");
 }
 
 #[test]

@@ -23,7 +23,9 @@ use crate::core::transition::solver::BlendWorkspace;
 use crate::files::{default_vehicle_path, load_scene, load_vehicle};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
-use crate::link::{LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold};
+use crate::link::{
+    LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold, link_guard,
+};
 use crate::sim::{SoloConfig, SoloServer};
 use crate::tracking::GeodeticOrigin;
 
@@ -294,7 +296,11 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             session.clone(),
             plan.trajectory.clone(),
             StreamSettings { world, gimbal },
-            None,
+            Some(link_guard(
+                session.clone(),
+                profile.geofence.max_altitude_m,
+                profile.geofence.max_distance_m,
+            )),
         )
         .map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
         while !stream.is_finished() {
@@ -311,6 +317,15 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         }
         let report = stream.join();
         transitions += 1;
+        if let Some(reason) = &report.stopped
+            && abort_confirm_ms.is_none()
+        {
+            // The guard stopped the stream: hold, as far as the link allows.
+            eprintln!("fly: stream stopped: {reason}; braking");
+            if let Ok(took) = abort_and_hold(&session, None, BRAKE_TIMEOUT) {
+                abort_confirm_ms = Some(took.as_secs_f64() * 1000.0);
+            }
+        }
         squared += report.tracking_rms_m.powi(2) * report.compared as f64;
         compared += report.compared;
         worst = worst.max(report.tracking_max_m);

@@ -21,6 +21,8 @@ pub mod vehicle;
 pub use connection::LinkUrl;
 pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
-pub use stream::{AbortHandle, Guard, Stream, StreamReport, StreamSettings, abort_and_hold};
+pub use stream::{
+    AbortHandle, Guard, Stream, StreamReport, StreamSettings, abort_and_hold, link_guard,
+};
 pub use tlog::{TlogCounts, TlogRecord, TlogWriter, read_tlog};
 pub use vehicle::{CopterMode, VehicleState};

@@ -18,7 +18,7 @@ use std::time::{Duration, Instant};
 
 use crate::core::geometry::Vec3;
 use crate::core::timing::TimedTrajectory;
-use crate::link::session::{LinkError, Session};
+use crate::link::session::{LINK_LOST_AFTER, LinkError, Session};
 use crate::link::setpoint::{GimbalCommand, WorldFrame, gimbal_target, position_target};
 
 /// Says why the stream must stop now, or `None` to go on.
@@ -111,6 +111,42 @@ impl Drop for Stream {
             let _ = t.join();
         }
     }
+}
+
+/// The guard every stream should have: the link is lost (no vehicle heartbeat for
+/// [`LINK_LOST_AFTER`]), or the vehicle's reported position is outside the geofence (above
+/// `max_altitude_m` over home, or further than `max_distance_m` from it).
+pub fn link_guard(session: Arc<Session>, max_altitude_m: f64, max_distance_m: f64) -> Guard {
+    Box::new(move || {
+        let state = session.state();
+        let age_s = state.heartbeat_age_s(Instant::now())?;
+        if age_s > LINK_LOST_AFTER.as_secs_f64() {
+            return Some(format!("link lost: no heartbeat for {age_s:.1} s"));
+        }
+        let p = state.position.as_ref()?.value;
+        if p.relative_alt_m > max_altitude_m {
+            return Some(format!(
+                "geofence: {:.1} m above home, over {max_altitude_m} m",
+                p.relative_alt_m
+            ));
+        }
+        if let Some(home) = state.home.as_ref() {
+            let origin = crate::tracking::GeodeticOrigin {
+                lat_deg: home.value.lat_deg,
+                lon_deg: home.value.lon_deg,
+                height_m: home.value.alt_msl_m,
+            };
+            let out_m = origin
+                .enu_m(p.lat_deg, p.lon_deg, home.value.alt_msl_m)
+                .norm();
+            if out_m > max_distance_m {
+                return Some(format!(
+                    "geofence: {out_m:.0} m from home, over {max_distance_m} m"
+                ));
+            }
+        }
+        None
+    })
 }
 
 /// Stop the stream (if any) and put the vehicle in BRAKE, confirmed by its heartbeat; returns
