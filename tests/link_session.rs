@@ -316,6 +316,53 @@ fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
 }
 
 #[test]
+fn a_tcp_link_that_drops_is_reconnected() {
+    use std::io::Write;
+    use std::net::TcpListener;
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let url = format!("tcpout:{}", listener.local_addr().expect("addr"));
+    let accept = |listener: &TcpListener| {
+        listener.set_nonblocking(true).expect("nonblocking");
+        let until = Instant::now() + Duration::from_secs(10);
+        loop {
+            match listener.accept() {
+                Ok((stream, _)) => return stream,
+                Err(_) if Instant::now() < until => std::thread::sleep(Duration::from_millis(5)),
+                Err(e) => panic!("no connection: {e}"),
+            }
+        }
+    };
+    let session_thread = {
+        let url = url.clone();
+        std::thread::spawn(move || {
+            Session::open(SessionSettings::new(LinkUrl::parse(&url).unwrap()))
+        })
+    };
+    let mut first = accept(&listener);
+    let session = session_thread.join().unwrap().expect("session");
+    first
+        .write_all(&encode_v2(VEHICLE, &heartbeat(0)))
+        .expect("send");
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    drop(first);
+    // The session reconnects by itself; the vehicle's heartbeat arrives on the new connection.
+    let mut second = accept(&listener);
+    second
+        .write_all(&encode_v2(VEHICLE, &heartbeat(4)))
+        .expect("send");
+    let until = Instant::now() + Duration::from_secs(5);
+    while session.state().mode() != Some(CopterMode::Guided) {
+        assert!(
+            Instant::now() < until,
+            "no heartbeat after the reconnection"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
 fn with_signing_required_outgoing_frames_are_signed_and_unsigned_ones_are_dropped() {
     let vehicle = FakeVehicle::start(0, Vec::new());
     let mut settings =

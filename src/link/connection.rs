@@ -176,6 +176,31 @@ impl Transport {
         }
     }
 
+    /// Reconnect a TCP link whose stream closed or failed (the other links have nothing to
+    /// reconnect): one attempt at `address`, replacing both halves on success.
+    pub fn reconnect(&self, url: &LinkUrl) -> io::Result<()> {
+        let (Transport::Tcp { reader, writer }, LinkUrl::TcpOut(_)) = (self, url) else {
+            return Ok(());
+        };
+        let Transport::Tcp {
+            reader: new_reader,
+            writer: new_writer,
+        } = url.open()?
+        else {
+            unreachable!("a tcpout URL opens a TCP transport");
+        };
+        *reader.lock().unwrap_or_else(|e| e.into_inner()) =
+            new_reader.into_inner().unwrap_or_else(|e| e.into_inner());
+        *writer.lock().unwrap_or_else(|e| e.into_inner()) =
+            new_writer.into_inner().unwrap_or_else(|e| e.into_inner());
+        Ok(())
+    }
+
+    /// Whether a closed read (`Ok(0)`) or a read error means the connection is gone.
+    pub fn is_stream(&self) -> bool {
+        matches!(self, Transport::Tcp { .. })
+    }
+
     /// Whether reads return whole datagrams (frames never span two).
     pub fn is_datagram(&self) -> bool {
         matches!(self, Transport::Udp { .. })

@@ -30,6 +30,9 @@ use crate::link::vehicle::{CopterMode, VehicleState};
 
 /// No vehicle heartbeat for this long: the link is lost.
 pub const LINK_LOST_AFTER: Duration = Duration::from_secs(2);
+/// Reconnection back-off of a TCP link.
+const RECONNECT_MIN: Duration = Duration::from_millis(100);
+const RECONNECT_MAX: Duration = Duration::from_secs(2);
 /// A command is re-sent this often until acknowledged.
 const RETRY_EVERY: Duration = Duration::from_millis(250);
 /// Abort-and-hold re-sends the mode change this often until the heartbeat shows it.
@@ -527,13 +530,34 @@ fn read_loop(shared: &Shared) {
     let mut buffer = vec![0u8; 4096];
     let mut lost = true;
     let vehicle = shared.settings.vehicle;
+    let mut retry_in = RECONNECT_MIN;
     while !shared.stop.load(Ordering::SeqCst) {
-        match shared.transport.recv(&mut buffer) {
-            Ok(0) => {}
-            Ok(n) if shared.transport.is_datagram() => framer.push_datagram(&buffer[..n]),
-            Ok(n) => framer.push(&buffer[..n]),
-            Err(e) if is_timeout(&e) => {}
-            Err(_) => std::thread::sleep(Duration::from_millis(20)),
+        let dropped = match shared.transport.recv(&mut buffer) {
+            Ok(0) => shared.transport.is_stream(),
+            Ok(n) if shared.transport.is_datagram() => {
+                framer.push_datagram(&buffer[..n]);
+                false
+            }
+            Ok(n) => {
+                framer.push(&buffer[..n]);
+                false
+            }
+            Err(e) if is_timeout(&e) => false,
+            Err(_) => true,
+        };
+        if dropped {
+            // A TCP link that closed is reopened with back-off (0.1 s doubling to 2 s); the
+            // watchdog shows the loss meanwhile.
+            std::thread::sleep(retry_in);
+            if shared.transport.reconnect(&shared.settings.url).is_ok() {
+                retry_in = RECONNECT_MIN;
+                // Half a frame from the old connection must not join the new one's bytes.
+                let stats = std::mem::take(&mut framer.stats);
+                framer = MavFramer::new();
+                framer.stats = stats;
+            } else {
+                retry_in = (retry_in * 2).min(RECONNECT_MAX);
+            }
         }
         let mut changed = false;
         let mut state = (*shared.state.load_full()).clone();
