@@ -274,6 +274,7 @@ fn a_flight_through_a_relay_losing_20_percent_of_frames_still_tracks() {
     stop.store(true, Ordering::SeqCst);
     assert_eq!(report.stopped, None);
     assert_eq!(report.sent, report.planned);
-    assert!(report.compared > 50, "{report:?}");
+    // Position telemetry at 4-10 Hz, a fifth of it lost: tens of comparisons over 6 s.
+    assert!(report.compared > 20, "{report:?}");
     assert!(report.tracking_rms_m < 0.5, "{report:?}");
 }

@@ -464,12 +464,21 @@ impl Session {
     /// Arm, explicitly (the console never arms by itself).
     pub fn arm(&self) -> Result<(), LinkError> {
         let params = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        self.command(
+        match self.command(
             "arming",
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
             params,
             Duration::from_secs(5),
-        )
+        ) {
+            // A refusal of a repeated request (its first acknowledgement lost) is no failure if
+            // the heartbeat shows the vehicle armed.
+            Err(LinkError::Refused { .. }) if self.is_armed() => Ok(()),
+            other => other,
+        }
+    }
+
+    fn is_armed(&self) -> bool {
+        self.state().heartbeat.is_some_and(|h| h.value.armed)
     }
 
     /// GUIDED, arm, and take off to `height_m` above home; returns when the vehicle is within
@@ -478,12 +487,32 @@ impl Session {
         self.set_mode(CopterMode::Guided, Duration::from_secs(5))?;
         self.arm()?;
         let params = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, height_m as f32];
-        self.command(
+        let ground_m = self
+            .state()
+            .position
+            .map_or(0.0, |p| p.value.relative_alt_m);
+        match self.command(
             "take-off",
             MavCmd::MAV_CMD_NAV_TAKEOFF,
             params,
             Duration::from_secs(5),
-        )?;
+        ) {
+            // A repeated request (the first acknowledgement lost) is refused once the take-off
+            // is under way: no failure if the vehicle is seen climbing soon after.
+            Err(refused @ LinkError::Refused { .. }) => {
+                let climbing = self.wait_until("seeing the climb", Duration::from_secs(3), || {
+                    self.is_armed()
+                        && self
+                            .state()
+                            .position
+                            .is_some_and(|p| p.value.relative_alt_m > ground_m + 0.05)
+                });
+                if climbing.is_err() {
+                    return Err(refused);
+                }
+            }
+            other => other?,
+        }
         self.wait_until("climbing to the take-off height", timeout, || {
             self.state()
                 .position
