@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use cinepilot::core::geometry::Vec3;
-use cinepilot::core::timing::{TimedTrajectory, Timing, TrajectorySample};
+use cinepilot::core::timing::TimedTrajectory;
 use cinepilot::link::frame::MavFramer;
 use cinepilot::link::setpoint::{
     GimbalCommand, Target, WorldFrame, gimbal_target, position_target,
@@ -20,6 +20,9 @@ use cinepilot::link::setpoint::{
 use cinepilot::link::{LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold};
 use cinepilot::tracking::GeodeticOrigin;
 use criterion::Criterion;
+
+#[path = "../tests/support/trajectories.rs"]
+mod trajectories;
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage};
 
 const ABORT_SAMPLES: usize = 100;
@@ -38,38 +41,7 @@ fn world() -> WorldFrame {
 
 /// A straight move at 25 Hz lasting `seconds`.
 fn trajectory(seconds: f64) -> TimedTrajectory {
-    let n = (seconds * 25.0) as usize;
-    let samples = (0..=n)
-        .map(|k| {
-            let t = k as f64 / 25.0;
-            TrajectorySample {
-                t_s: t,
-                look_from_m: Vec3::new(0.5 * t, 0.0, 5.0),
-                velocity_m_s: Vec3::new(0.5, 0.0, 0.0),
-                acceleration_m_s2: Vec3::zeros(),
-                jerk_m_s3: Vec3::zeros(),
-                look_at_m: Vec3::new(0.5 * t + 5.0, 0.0, 1.6),
-                yaw_rad: 0.0,
-                yaw_rate_rad_s: 0.0,
-                gimbal_pitch_rad: -0.1,
-                gimbal_rate_rad_s: 0.0,
-                view_pitch_rad: -0.1,
-                fov_rad: 0.8,
-            }
-        })
-        .collect();
-    TimedTrajectory {
-        timing: Timing {
-            shortest_duration_s: seconds,
-            duration_s: seconds,
-            pace_factor: 1.0,
-            binding_limit: None,
-            peak_usage: Vec::new(),
-            gimbal_saturation_rad: 0.0,
-        },
-        rate_hz: 25.0,
-        samples,
-    }
+    trajectories::straight(Vec3::new(0.0, 0.0, 5.0), 0.5, seconds)
 }
 
 fn settings() -> StreamSettings {

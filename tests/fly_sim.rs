@@ -6,6 +6,8 @@
 mod binary;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
+#[path = "support/trajectories.rs"]
+mod trajectories;
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
@@ -13,7 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use cinepilot::core::geometry::Vec3;
-use cinepilot::core::timing::{TimedTrajectory, Timing, TrajectorySample};
+use cinepilot::core::timing::TimedTrajectory;
 use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
 use cinepilot::link::{
     CopterMode, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
@@ -96,43 +98,20 @@ fn world(session: &Session) -> WorldFrame {
 /// East at `speed` for `seconds` from where the vehicle is, eased in over the first second,
 /// at 25 Hz.
 fn dash(start_m: Vec3, speed_m_s: f64, seconds: f64) -> TimedTrajectory {
-    let n = (seconds * 25.0) as usize;
-    let samples = (0..=n)
-        .map(|k| {
-            let t = k as f64 / 25.0;
-            let (x, v, a) = if t < 1.0 {
-                (0.5 * speed_m_s * t * t, speed_m_s * t, speed_m_s)
-            } else {
-                (speed_m_s * (t - 0.5), speed_m_s, 0.0)
-            };
-            TrajectorySample {
-                t_s: t,
-                look_from_m: start_m + Vec3::new(x, 0.0, 0.0),
-                velocity_m_s: Vec3::new(v, 0.0, 0.0),
-                acceleration_m_s2: Vec3::new(a, 0.0, 0.0),
-                jerk_m_s3: Vec3::zeros(),
-                look_at_m: start_m + Vec3::new(x + 5.0, 0.0, -3.0),
-                yaw_rad: 0.0,
-                yaw_rate_rad_s: 0.0,
-                gimbal_pitch_rad: -0.5,
-                gimbal_rate_rad_s: 0.0,
-                view_pitch_rad: -0.5,
-                fov_rad: 0.8,
-            }
-        })
-        .collect();
-    TimedTrajectory {
-        timing: Timing {
-            shortest_duration_s: seconds,
-            duration_s: seconds,
-            pace_factor: 1.0,
-            binding_limit: None,
-            peak_usage: Vec::new(),
-            gimbal_saturation_rad: 0.0,
-        },
-        rate_hz: 25.0,
-        samples,
-    }
+    trajectories::at_25_hz(seconds, |t| {
+        let (x, v, a) = if t < 1.0 {
+            (0.5 * speed_m_s * t * t, speed_m_s * t, speed_m_s)
+        } else {
+            (speed_m_s * (t - 0.5), speed_m_s, 0.0)
+        };
+        trajectories::Point {
+            position_m: start_m + Vec3::new(x, 0.0, 0.0),
+            velocity_m_s: Vec3::new(v, 0.0, 0.0),
+            acceleration_m_s2: Vec3::new(a, 0.0, 0.0),
+            look_at_m: start_m + Vec3::new(x + 5.0, 0.0, -3.0),
+            gimbal_pitch_rad: -0.5,
+        }
+    })
 }
 
 fn start_dash(session: &Arc<Session>, sim: &SoloServer, seconds: f64) -> Stream {

@@ -6,6 +6,8 @@
 
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
+#[path = "support/trajectories.rs"]
+mod trajectories;
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
@@ -388,37 +390,9 @@ fn with_signing_required_outgoing_frames_are_signed_and_unsigned_ones_are_droppe
 
 /// A short straight move at 25 Hz (4 s), as the planner would produce.
 fn support_trajectory() -> cinepilot::core::timing::TimedTrajectory {
-    use cinepilot::core::geometry::Vec3;
-    use cinepilot::core::timing::{TimedTrajectory, Timing, TrajectorySample};
-    let samples = (0..=100)
-        .map(|k| {
-            let t = f64::from(k) / 25.0;
-            TrajectorySample {
-                t_s: t,
-                look_from_m: Vec3::new(t, 0.0, 5.0),
-                velocity_m_s: Vec3::new(1.0, 0.0, 0.0),
-                acceleration_m_s2: Vec3::zeros(),
-                jerk_m_s3: Vec3::zeros(),
-                look_at_m: Vec3::new(t + 5.0, 0.0, 1.6),
-                yaw_rad: 0.0,
-                yaw_rate_rad_s: 0.0,
-                gimbal_pitch_rad: -0.1,
-                gimbal_rate_rad_s: 0.0,
-                view_pitch_rad: -0.1,
-                fov_rad: 0.8,
-            }
-        })
-        .collect();
-    TimedTrajectory {
-        timing: Timing {
-            shortest_duration_s: 4.0,
-            duration_s: 4.0,
-            pace_factor: 1.0,
-            binding_limit: None,
-            peak_usage: Vec::new(),
-            gimbal_saturation_rad: 0.0,
-        },
-        rate_hz: 25.0,
-        samples,
-    }
+    trajectories::straight(
+        cinepilot::core::geometry::Vec3::new(0.0, 0.0, 5.0),
+        1.0,
+        4.0,
+    )
 }

@@ -119,11 +119,7 @@ fn config(args: &PiksiArgs) -> Result<PiksiConfig, CliError> {
     if !(args.delay.is_finite() && args.delay >= 0.0) {
         return Err(bad(format!("--delay: {} s is not a delay", args.delay)));
     }
-    if let Some(d) = args.duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(bad(format!("--duration: {d} is not a positive number")));
-    }
+    check_duration(args.duration)?;
     let origin = GeodeticOrigin {
         lat_deg: args.base[0],
         lon_deg: args.base[1],
@@ -239,14 +235,7 @@ fn run_piksi(args: &PiksiArgs, out: &mut impl Write) -> Result<(), CliError> {
             })
             .map_err(|e| CliError::BadInput(format!("cannot start the stdin reader: {e}")))?;
     }
-    let started = Instant::now();
-    while !done.load(Ordering::SeqCst)
-        && args
-            .duration
-            .is_none_or(|d| started.elapsed().as_secs_f64() < d)
-    {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    run_until(&done, args.duration);
     let stats = emitter.stop();
     writeln!(
         out,
@@ -261,16 +250,30 @@ fn run_piksi(args: &PiksiArgs, out: &mut impl Write) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Wait until `done` is set (Ctrl-C, the end of stdin) or `duration_s` has passed.
+fn run_until(done: &AtomicBool, duration_s: Option<f64>) {
+    let started = Instant::now();
+    while !done.load(Ordering::SeqCst)
+        && duration_s.is_none_or(|d| started.elapsed().as_secs_f64() < d)
+    {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Fails for a `--duration` that is not a positive number of seconds.
+fn check_duration(duration_s: Option<f64>) -> Result<(), CliError> {
+    match duration_s {
+        Some(d) if !(d.is_finite() && d > 0.0) => Err(CliError::BadInput(format!(
+            "--duration: {d} is not a positive number"
+        ))),
+        _ => Ok(()),
+    }
+}
+
 fn run_vehicle(args: &VehicleArgs, out: &mut impl Write) -> Result<(), CliError> {
     use crate::sim::solo::{SoloPiksiConfig, WindConfig};
     use crate::sim::{SoloConfig, SoloServer};
-    if let Some(d) = args.duration
-        && !(d.is_finite() && d > 0.0)
-    {
-        return Err(CliError::BadInput(format!(
-            "--duration: {d} is not a positive number"
-        )));
-    }
+    check_duration(args.duration)?;
     let mut config = SoloConfig::with_gcs(args.gcs);
     config.seed = args.seed;
     config.start_m = Vec3::new(args.at[0], args.at[1], 0.0);
@@ -290,14 +293,7 @@ fn run_vehicle(args: &VehicleArgs, out: &mut impl Write) -> Result<(), CliError>
         let done = done.clone();
         let _ = ctrlc::set_handler(move || done.store(true, Ordering::SeqCst));
     }
-    let started = Instant::now();
-    while !done.load(Ordering::SeqCst)
-        && args
-            .duration
-            .is_none_or(|d| started.elapsed().as_secs_f64() < d)
-    {
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    run_until(&done, args.duration);
     let stats = server.stop();
     writeln!(
         out,
