@@ -1,8 +1,10 @@
 //! Link-loss safety (DESIGN section 9, issue 5): if the setpoint stream dies at any sample of a
-//! planned trajectory, the vehicle drifts at that sample's velocity for the profile's timeout and
-//! then brakes in a straight line; the segment from the sample to that rest point must stay
-//! outside every subject's safety sphere. Checked here with the test's own geometry (the closest
-//! point of each segment to each sphere centre, continuous along the segment), not the product's:
+//! planned trajectory, ArduCopter 4 carries the last setpoint on for the profile's timeout
+//! (position, velocity and acceleration: `p + v t + a t^2 / 2`) and then stops in a straight line
+//! at the profile's deceleration; that whole excursion must stay outside every subject's safety
+//! sphere. Checked here with the test's own geometry (the drift walked in fine chords, each
+//! allowed its largest gap to the arc, and the closest point of each chord and of the stop to
+//! each sphere centre), not the product's:
 //!
 //! 1. on every sample of every trajectory planned for random blend problems (proptest over
 //!    `tests/support/problems.rs`, with random look-at and lens at each end) and for every shot
@@ -15,15 +17,13 @@
 //!    not bind the timing is exactly the one without the rule;
 //! 4. the last setpoint is at rest (zero velocity and acceleration), so the vehicle stays where
 //!    the move ends;
-//! 5. through the binary: the binding limit printed, the printed samples' segments recomputed,
+//! 5. through the binary: the binding limit printed, the printed samples' excursions recomputed,
 //!    and a bad `[link]` table refused naming the field.
 //!
 //! The normal run plans 1,000 random moves (N = 12) and every shot pair of 16 scenes (426
 //! plans). Behind `--ignored`: 20,000 random moves at N = 50, every shot pair of all 64 scenes,
 //! and the measured effect of the rule on them (how often it binds, how much longer the moves
-//! get, for several timeouts and decelerations, and how many plans would still reach into a
-//! sphere if the vehicle also kept the last acceleration during the timeout, as ArduCopter 4
-//! does with acceleration feed-forward).
+//! get, for several timeouts and decelerations).
 
 use std::cell::RefCell;
 
@@ -54,17 +54,6 @@ fn library() -> ShotLibrary {
     load_shot_library(&default_shots_path()).expect("the bundled shot library loads")
 }
 
-/// `p + v T + v_hat |v|^2 / (2 a)`, written out again here.
-fn rest_point(s: &TrajectorySample, profile: &VehicleProfile) -> Vec3 {
-    let (p, v) = (s.look_from_m, s.velocity_m_s);
-    let speed = v.norm();
-    if speed == 0.0 {
-        return p;
-    }
-    let brake = speed * speed / (2.0 * profile.link.brake_deceleration_m_s2);
-    p + v * profile.link.guid_timeout_s + v / speed * brake
-}
-
 /// Distance from `c` to the closest point of the segment `a..b`.
 fn segment_distance(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
     let ab = b - a;
@@ -77,8 +66,61 @@ fn segment_distance(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
     (a + ab * t - c).norm()
 }
 
-/// The deepest any sample's drift-and-brake segment reaches into a sphere (negative: the least
-/// clearance), with the sample's time.
+/// How far the test's own drift estimate may read below the true clearance: the gap a chord of
+/// the finest walk leaves to the arc, for the largest accelerations and timeouts planned here.
+const DRIFT_TOLERANCE_M: f64 = 1e-5;
+
+/// The least clearance to `subject` of the drift `p + v t + a t^2 / 2`, `0 <= t <= T_g`, walked
+/// in `chords` chords, each allowed its largest gap to the arc, `|a| h^2 / 8`.
+fn drift_clearance(
+    s: &TrajectorySample,
+    timeout_s: f64,
+    subject: &BlendSubject,
+    chords: usize,
+) -> f64 {
+    let (p, v, a) = (s.look_from_m, s.velocity_m_s, s.acceleration_m_s2);
+    let at = |t: f64| p + v * t + a * (t * t / 2.0);
+    let h = timeout_s / chords as f64;
+    let sag = a.norm() * h * h / 8.0;
+    (0..chords)
+        .map(|k| {
+            let (q0, q1) = (at(k as f64 * h), at((k + 1) as f64 * h));
+            segment_distance(&q0, &q1, &subject.position_m) - subject.d_min_m - sag
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The least clearance of the excursion from sample `s` to `subject`: the drift (16 chords,
+/// walked again where that reads within 1 cm in chords that stray at most 1 um from the arc, up
+/// to 4,096), then the stop from `q(T_g)` along `w = v + a T_g` for `|w|^2 / (2 a_b)`.
+fn excursion_clearance(
+    s: &TrajectorySample,
+    profile: &VehicleProfile,
+    subject: &BlendSubject,
+) -> f64 {
+    let link = &profile.link;
+    let timeout = link.guid_timeout_s;
+    let coarse = drift_clearance(s, timeout, subject, 16);
+    let drift = if coarse < 0.01 {
+        let fine = timeout * (s.acceleration_m_s2.norm() / 8e-6).sqrt();
+        drift_clearance(s, timeout, subject, (fine.ceil() as usize).clamp(16, 4096))
+    } else {
+        coarse
+    };
+    let (p, v, a) = (s.look_from_m, s.velocity_m_s, s.acceleration_m_s2);
+    let q = p + v * timeout + a * (timeout * timeout / 2.0);
+    let w = v + a * timeout;
+    let speed = w.norm();
+    let rest = if speed > 0.0 {
+        q + w / speed * (speed * speed / (2.0 * link.brake_deceleration_m_s2))
+    } else {
+        q
+    };
+    drift.min(segment_distance(&q, &rest, &subject.position_m) - subject.d_min_m)
+}
+
+/// The deepest any sample's excursion reaches into a sphere (negative: the least clearance),
+/// with the sample's time.
 fn worst_segment_clearance(
     samples: &[TrajectorySample],
     profile: &VehicleProfile,
@@ -86,10 +128,8 @@ fn worst_segment_clearance(
 ) -> (f64, f64) {
     let mut worst = (f64::INFINITY, 0.0);
     for s in samples {
-        let rest = rest_point(s, profile);
         for subject in subjects {
-            let clearance =
-                segment_distance(&s.look_from_m, &rest, &subject.position_m) - subject.d_min_m;
+            let clearance = excursion_clearance(s, profile, subject);
             if clearance < worst.0 {
                 worst = (clearance, s.t_s);
             }
@@ -98,8 +138,8 @@ fn worst_segment_clearance(
     worst
 }
 
-/// Every sample's segment stays outside every sphere (to 1 um of rounding: the rule lets a
-/// segment end exactly on a surface).
+/// Every sample's excursion stays outside every sphere (to the test's drift tolerance: the rule
+/// lets an excursion end exactly on a surface).
 fn assert_segments_clear(
     tt: &TimedTrajectory,
     profile: &VehicleProfile,
@@ -108,8 +148,8 @@ fn assert_segments_clear(
 ) {
     let (clearance, t) = worst_segment_clearance(&tt.samples, profile, subjects);
     assert!(
-        clearance >= -1e-6,
-        "{what}: the drift-and-brake segment at t = {t} of {} s reaches {clearance} m into a sphere",
+        clearance >= -DRIFT_TOLERANCE_M,
+        "{what}: the drift-and-brake excursion at t = {t} of {} s reaches {clearance} m into a sphere",
         tt.timing.duration_s
     );
     let last = tt.samples.last().expect("samples");
@@ -305,8 +345,8 @@ fn random_moves_keep_every_segment_clear(cases: u32, samples: usize) {
                 );
                 let (clearance, t) = worst_segment_clearance(&fastest, &profile, &problem.subjects);
                 prop_assert!(
-                    clearance >= -1e-6,
-                    "{}: at the shortest duration the segment at t = {} reaches {} m in",
+                    clearance >= -DRIFT_TOLERANCE_M,
+                    "{}: at the shortest duration the excursion at t = {} reaches {} m in",
                     what,
                     t,
                     clearance
@@ -546,7 +586,10 @@ fn a_longer_timeout_or_a_softer_brake_lengthens_a_move_the_rule_binds() {
     };
     let (timeout, brake) = (solo.link.guid_timeout_s, solo.link.brake_deceleration_m_s2);
     assert_eq!(t(timeout, brake), base.timing.shortest_duration_s);
-    assert!(t(3.0 * timeout, brake) > 1.5 * t(timeout, brake));
+    // (Measured: 15.6 s at the Solo's 1 s and 0.8 m/s^2, 21.6 s at 3 s, 29.5 s at 0.2 m/s^2,
+    // 9.1 s at 0.25 s and 3.2 m/s^2. The arrival's deceleration carries on through the timeout
+    // too, which shortens the drift, so a longer timeout costs less than in proportion.)
+    assert!(t(3.0 * timeout, brake) > 1.25 * t(timeout, brake));
     assert!(t(timeout, brake / 4.0) > t(timeout, brake));
     assert!(t(timeout / 4.0, 4.0 * brake) < t(timeout, brake) / 1.5);
     // A timeout no duration can absorb is reported against the rule.
@@ -678,8 +721,11 @@ fn the_last_setpoint_of_every_bundled_move_is_at_rest_where_the_move_ends() {
             (last.look_from_m - mv.problem.end_m).norm() < 1e-9,
             "{case:?}"
         );
-        // So its rest point is where it is.
-        assert_eq!(rest_point(last, &solo), last.look_from_m);
+        // So its excursion is nothing: its clearance is the pose's own.
+        for subject in &mv.problem.subjects {
+            let own = (last.look_from_m - subject.position_m).norm() - subject.d_min_m;
+            assert_eq!(excursion_clearance(last, &solo, subject), own, "{case:?}");
+        }
     }
 }
 
@@ -716,7 +762,7 @@ fn vec3(v: &serde_json::Value) -> Vec3 {
 
 /// The dance duet's apex to internal: the internal shot's camera stands 1 mm outside Ana's
 /// sphere, and the Solo's 1 s timeout would carry the arriving camera into it, so the rule binds
-/// and says so; with a zero timeout the cinematic yaw rate binds, as before, and the move is far
+/// and says so; with a zero timeout the cinematic yaw rate binds, as before, and the move is
 /// shorter. The printed samples' segments, recomputed from the vehicle file's link values and
 /// the scene's spheres, clear both spheres.
 #[test]
@@ -766,8 +812,8 @@ fn the_command_line_reports_the_rule_as_the_binding_limit() {
         .collect();
     let (clearance, t) = worst_segment_clearance(&samples, &solo, &subjects);
     assert!(
-        clearance >= -1e-6,
-        "the printed segment at t = {t} reaches {clearance} m in"
+        clearance >= -DRIFT_TOLERANCE_M,
+        "the printed excursion at t = {t} reaches {clearance} m in"
     );
 
     let dir = temp_dir::TempDir::new("link_loss_safety", "zero_timeout");
@@ -785,8 +831,9 @@ fn the_command_line_reports_the_rule_as_the_binding_limit() {
         v["shortest_duration_s"].as_f64().unwrap(),
         w["shortest_duration_s"].as_f64().unwrap(),
     );
+    // (Measured: 8.1 s and 5.9 s.)
     assert!(
-        with > 2.0 * without,
+        with > 1.2 * without,
         "{with} s with the 1 s timeout, {without} s with none"
     );
 }
@@ -832,44 +879,6 @@ fn a_bad_link_table_exits_2_naming_the_field() {
 
 // ---- measured effect (behind --ignored) -----------------------------------------------------
 
-/// The least clearance of the segments ArduCopter 4 would fly: in its position-velocity-
-/// acceleration GUIDED control the target keeps the last acceleration too during the timeout
-/// (`p + v t + a t^2 / 2`, AC_PosControl::input_pos_vel_accel_xy), then brakes from `v + a T_g`.
-/// The parabola is walked in 32 chords, each allowed its largest gap to the arc, `|a| h^2 / 8`.
-fn copter4_clearance(
-    samples: &[TrajectorySample],
-    profile: &VehicleProfile,
-    subjects: &[BlendSubject],
-) -> f64 {
-    let link = &profile.link;
-    let mut least = f64::INFINITY;
-    for s in samples {
-        let (p, v, a) = (s.look_from_m, s.velocity_m_s, s.acceleration_m_s2);
-        let at = |t: f64| p + v * t + a * (t * t / 2.0);
-        let h = link.guid_timeout_s / 32.0;
-        let sag = a.norm() * h * h / 8.0;
-        for k in 0..32 {
-            let (q0, q1) = (at(k as f64 * h), at((k + 1) as f64 * h));
-            for subject in subjects {
-                let d = segment_distance(&q0, &q1, &subject.position_m) - subject.d_min_m - sag;
-                least = least.min(d);
-            }
-        }
-        let q = at(link.guid_timeout_s);
-        let w = v + a * link.guid_timeout_s;
-        let speed = w.norm();
-        let rest = if speed > 0.0 {
-            q + w / speed * (speed * speed / (2.0 * link.brake_deceleration_m_s2))
-        } else {
-            q
-        };
-        for subject in subjects {
-            least = least.min(segment_distance(&q, &rest, &subject.position_m) - subject.d_min_m);
-        }
-    }
-    least
-}
-
 /// How often the rule binds on the shot pairs of the 64 benchmark scenes, and how much longer
 /// it makes the shortest durations, for a few link settings; and how many of the plans would
 /// still reach into a sphere if the vehicle kept the last acceleration during the timeout (as
@@ -883,13 +892,12 @@ fn measured_effect_on_shot_pairs() {
     println!("{} shot pairs planned", moves.len());
     println!(
         "| timeout s | brake m/s2 | bound by the rule | median / p90 / max longer | \
-         mean longer when bound | reach in with the last accel. kept (worst) |"
+         mean longer when bound | least excursion clearance at the shortest duration |"
     );
     println!("|---|---|---|---|---|---|");
     for (timeout, brake) in links {
         let profile = with_link(&solo, timeout, brake);
-        let (mut ratios, mut bound_ratios, mut reach_in, mut worst) =
-            (Vec::new(), Vec::new(), 0, 0.0f64);
+        let (mut ratios, mut bound_ratios, mut least) = (Vec::new(), Vec::new(), f64::INFINITY);
         for (name, mv) in &moves {
             let before = time_move_around(mv, &profile, 50.0, &[]).expect("flyable");
             let tt = time_move(mv, &profile, 50.0).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -908,17 +916,13 @@ fn measured_effect_on_shot_pairs() {
                 50.0,
                 &profile,
             );
-            let c = copter4_clearance(&fastest, &profile, &mv.problem.subjects);
-            if c < -1e-3 {
-                reach_in += 1;
-                worst = worst.min(c);
-            }
+            least = least.min(worst_segment_clearance(&fastest, &profile, &mv.problem.subjects).0);
         }
         ratios.sort_by(f64::total_cmp);
         let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
         let mean_bound = bound_ratios.iter().sum::<f64>() / bound_ratios.len().max(1) as f64;
         println!(
-            "| {timeout} | {brake} | {} of {} | {:.2} / {:.2} / {:.2} | {mean_bound:.2} | {reach_in} ({worst:.2} m) |",
+            "| {timeout} | {brake} | {} of {} | {:.2} / {:.2} / {:.2} | {mean_bound:.2} | {least:.4} m |",
             bound_ratios.len(),
             ratios.len(),
             at(0.5),

@@ -456,7 +456,7 @@ impl Session {
     }
 
     /// Set GUID_TIMEOUT to the profile's value, confirmed by PARAM_VALUE: how long the vehicle
-    /// flies on at the last velocity when setpoints stop.
+    /// carries the last setpoint on when setpoints stop.
     pub fn configure_guided_timeout(&self, timeout_s: f64) -> Result<(), LinkError> {
         self.set_param("GUID_TIMEOUT", timeout_s as f32, Duration::from_secs(5))
     }

@@ -1,63 +1,240 @@
 //! Link-loss safety (DESIGN section 9): where the vehicle goes if the setpoint stream dies at one
 //! sample of a trajectory, and whether it stays out of every subject's safety sphere on the way.
 //!
-//! Owns: the drift-and-brake model, the free run ahead of a sample, the usage ratio the limit
-//! check reports as [`Limit::LinkLossRestPoint`](super::Limit::LinkLossRestPoint), and the
-//! shortest duration at which one sample keeps it (the duration search's closed form). Pure.
+//! Owns: the drift-and-brake model ([`Excursion`]), its clearance to the spheres, the usage ratio
+//! the limit check reports as [`Limit::LinkLossRestPoint`](super::Limit::LinkLossRestPoint), and
+//! the shortest duration at which one sample keeps it (the duration search's per-sample bound).
+//! Pure.
 //!
-//! The model. In GUIDED, ArduCopter flies on at the last setpoint's velocity `v` until
-//! GUID_TIMEOUT `T_g` has passed without a new one, then stops. The stop is modelled as braking in
-//! a straight line at a constant `a_b` (the profile's conservative figure), so from position `p`
-//! the vehicle flies the straight segment to the rest point
+//! The model. The console streams position, velocity and acceleration setpoints. In GUIDED,
+//! ArduCopter 4 advances the last one on its own until GUID_TIMEOUT `T_g` has passed without a
+//! new one (`AC_PosControl::input_pos_vel_accel_xy` integrates the target:
+//! `q(t) = p + v t + a t^2 / 2`), then zeroes the velocity and acceleration targets and stops at
+//! the frozen position target `q(T_g)`. The stop is modelled as braking in a straight line along
+//! the velocity it had reached, `w = v + a T_g`, at a constant `a_b` (the profile's conservative
+//! figure), so the vehicle flies
 //!
 //! ```text
-//! rest = p + v T_g + v_hat |v|^2 / (2 a_b) = p + v_hat s(|v|),   s(v) = v T_g + v^2 / (2 a_b).
+//! drift:  q(t) = p + v t + a t^2 / 2,   0 <= t <= T_g
+//! brake:  q(T_g) + w_hat s,             0 <= s <= |w|^2 / (2 a_b)
 //! ```
 //!
-//! The rule checks that whole segment against every sphere, not just its end: that is stronger
-//! (a segment can cross a sphere and end beyond it) and it is what the vehicle actually flies.
-//! The segment lies on the ray from `p` along `v_hat`; the free run `F` is the distance along that
-//! ray to the first sphere it enters (infinite if it enters none; touching a sphere's surface is
-//! not entering it). The segment keeps out of every sphere exactly when `s <= F`, so the usage is
-//! `s / F`.
+//! and comes to rest at the brake segment's end. With no acceleration (ArduCopter 3.x, or a
+//! setpoint without one) the drift is straight and the whole excursion is the segment
+//! `p + v_hat (|v| T_g + |v|^2 / (2 a_b))`.
 //!
-//! Why slowing down always helps: the ray's direction is the path's tangent, which does not
-//! depend on the duration `T`, while the speed scales as `1 / T`, so `s` shrinks monotonically to
-//! 0 as `T` grows and the segment shrinks onto `p`, which the blend keeps outside every sphere.
-//! With the speed `v_1` a sample has at `T = 1`, `s(v_1 / T) <= F` is a quadratic in `1 / T`,
-//! solved in closed form by [`shortest_safe_duration_s`]. Two places make that slow: arriving at
-//! an end pose that stands just outside a sphere (a pushed-back shot is 1 mm out) along a tangent
-//! that points into it, where only a slow arrival keeps the drift short enough; and a path that
-//! touches a sphere while turning away from it, whose tangents just before the touch point enter
-//! the sphere within a distance that shrinks to 0 there, so that a sample landing on the touch
-//! point cannot be made safe at any duration.
+//! The rule checks the whole excursion against every sphere, not just its end: that is stronger
+//! (a path can cross a sphere and end beyond it) and it is what the vehicle actually flies. Its
+//! clearance `c` is the least distance from any point of it to any sphere's surface: the drift is
+//! walked as chords, each allowed the most a parabola strays from its chord, `|a| h^2 / 8` for a
+//! chord of duration `h` (short enough to keep that under [`SAG_TOLERANCE_M`], up to
+//! [`MAX_CHORDS`], for a sphere the drift could come within [`NEAR_M`] of; [`FAR_CHORDS`] for
+//! the others), so `c` errs low by at most that much, and is exact with no acceleration. The
+//! usage is `r / (r + c)`, with `r = |v| T_g + |a| T_g^2 / 2 + |w|^2 / (2 a_b)` the excursion's
+//! reach (the length of a straight one): 1 where the excursion just touches a sphere, below 1
+//! when it clears every sphere, above 1 (or infinite) when it enters one. It is continuous in the
+//! sample and in the duration, so the duration search can use it to the full.
 //!
-//! What the model leaves out. It is ArduCopter 3.x's position-velocity GUIDED control, and
-//! Copter 4's position-velocity-acceleration control when the setpoints carry no acceleration:
-//! with an acceleration, Copter 4 extrapolates it too during the timeout (`p + v t + a t^2 / 2`,
-//! `AC_PosControl::input_pos_vel_accel_xy`). And the real stop is jerk-limited, starting from
-//! the last commanded acceleration; the profile's `a_b` is chosen low enough to cover that from
-//! zero acceleration (see the bundled vehicle file).
+//! Why slowing down helps: at duration `T` a sample's velocity and acceleration are `v_1 / T`
+//! and `a_1 / T^2` (`v_1`, `a_1` at `T = 1`), so with `u = t / T` the drift is
+//! `p + v_1 u + a_1 u^2 / 2` for `u <= T_g / T`: one parabola in space whatever the duration,
+//! walked for less of its length as `T` grows, and a stop that shrinks as `1 / T^2`. Both shrink
+//! onto `p`, which the blend keeps outside every sphere. With no acceleration the shortest safe
+//! duration is a closed form (a quadratic in `1 / T`); with one, it is found by bisection
+//! ([`shortest_safe_duration_s`]). Three places make a move slow: arriving at an end pose that
+//! stands just outside a sphere (a pushed-back shot is 1 mm out) heading into it, where only a
+//! slow arrival keeps the drift short enough; a path that touches a sphere while turning away
+//! from it, whose tangents just before the touch point enter the sphere within a distance that
+//! shrinks to 0 there; and a path that skims a sphere while curving round it, where the drift's
+//! parabola must stay inside the thin gap.
+//!
+//! What the model leaves out: the real stop is jerk-limited and overshoots the frozen target by
+//! the vehicle's lag; the profile's `a_b` is chosen low enough to cover that (see the bundled
+//! vehicle file).
 
 use crate::core::flight::profile::LinkProfile;
 use crate::core::geometry::Vec3;
 use crate::core::transition::blend::BlendSubject;
 
-/// `s(v) = v T_g + v^2 / (2 a_b)`: how far the vehicle goes along its velocity before it comes
-/// to rest if the stream dies at speed `speed_m_s`, metres.
-pub fn drift_and_brake_distance_m(speed_m_s: f64, link: &LinkProfile) -> f64 {
-    speed_m_s * link.guid_timeout_s + speed_m_s * speed_m_s / (2.0 * link.brake_deceleration_m_s2)
+/// The most the drift's chords may stray from the parabola they stand for near a sphere, metres
+/// (while [`MAX_CHORDS`] allows).
+pub const SAG_TOLERANCE_M: f64 = 1e-4;
+/// The most chords one drift is walked in.
+pub const MAX_CHORDS: usize = 64;
+/// How many chords walk a drift past a sphere it cannot come within [`NEAR_M`] of.
+pub const FAR_CHORDS: usize = 8;
+/// A sphere whose surface is farther than the drift's reach plus this from the setpoint is far:
+/// the drift clears it by at least this much, so its few chords' larger sag decides nothing.
+pub const NEAR_M: f64 = 0.1;
+/// Relative precision of a bisected shortest safe duration.
+const DURATION_PRECISION: f64 = 1e-9;
+/// Past this no sample is made safe by slowing down, seconds.
+const LONGEST_DURATION_S: f64 = 1e6;
+
+/// The setpoint the stream last sent: what the vehicle's target carries on from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setpoint {
+    pub position_m: Vec3,
+    pub velocity_m_s: Vec3,
+    pub acceleration_m_s2: Vec3,
 }
 
-/// Where the vehicle at `position_m` moving at `velocity_m_s` comes to rest if the stream dies
-/// there: `p + v_hat s(|v|)`.
-pub fn rest_point_m(position_m: &Vec3, velocity_m_s: &Vec3, link: &LinkProfile) -> Vec3 {
-    let speed = velocity_m_s.norm();
-    if speed > 0.0 {
-        position_m + velocity_m_s * (drift_and_brake_distance_m(speed, link) / speed)
-    } else {
-        *position_m
+impl Setpoint {
+    /// The same point of the path flown `factor` times slower (velocity over `factor`,
+    /// acceleration over its square).
+    pub fn slowed(&self, factor: f64) -> Setpoint {
+        Setpoint {
+            position_m: self.position_m,
+            velocity_m_s: self.velocity_m_s / factor,
+            acceleration_m_s2: self.acceleration_m_s2 / (factor * factor),
+        }
     }
+}
+
+/// What the vehicle flies if the stream dies at a setpoint: the drift for the timeout, then the
+/// straight stop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Excursion {
+    setpoint: Setpoint,
+    timeout_s: f64,
+    /// Unit direction of the stop (zero if the drift ends at rest).
+    brake_direction: Vec3,
+    brake_m: f64,
+}
+
+impl Excursion {
+    pub fn new(setpoint: &Setpoint, link: &LinkProfile) -> Excursion {
+        let timeout_s = link.guid_timeout_s;
+        let end_velocity = setpoint.velocity_m_s + setpoint.acceleration_m_s2 * timeout_s;
+        let speed = end_velocity.norm();
+        let (brake_direction, brake_m) = if speed > 0.0 {
+            (
+                end_velocity / speed,
+                speed * speed / (2.0 * link.brake_deceleration_m_s2),
+            )
+        } else {
+            (Vec3::zeros(), 0.0)
+        };
+        Excursion {
+            setpoint: *setpoint,
+            timeout_s,
+            brake_direction,
+            brake_m,
+        }
+    }
+
+    /// The drift's position target `t` seconds after the stream died (`t <= T_g`).
+    pub fn drift_at_m(&self, t_s: f64) -> Vec3 {
+        let s = &self.setpoint;
+        s.position_m + s.velocity_m_s * t_s + s.acceleration_m_s2 * (0.5 * t_s * t_s)
+    }
+
+    /// Where the drift ends and the stop begins: the frozen position target.
+    pub fn drift_end_m(&self) -> Vec3 {
+        self.drift_at_m(self.timeout_s)
+    }
+
+    /// Where the vehicle comes to rest.
+    pub fn rest_point_m(&self) -> Vec3 {
+        self.drift_end_m() + self.brake_direction * self.brake_m
+    }
+
+    /// How far the drift can get from the setpoint: `|v| T_g + |a| T_g^2 / 2`, metres.
+    pub fn drift_reach_m(&self) -> f64 {
+        let (s, t) = (&self.setpoint, self.timeout_s);
+        s.velocity_m_s.norm() * t + 0.5 * s.acceleration_m_s2.norm() * t * t
+    }
+
+    /// The excursion's reach `r`: the drift's reach and the stop, metres (the length of a
+    /// straight excursion, more than that of a curved one).
+    pub fn reach_m(&self) -> f64 {
+        self.drift_reach_m() + self.brake_m
+    }
+
+    /// The chords a drift is walked in to keep within `tolerance_m` of its parabola (at least
+    /// one, at most `max_chords`), and their sag.
+    fn chords(&self, tolerance_m: f64, max_chords: usize) -> (usize, f64) {
+        let accel = self.setpoint.acceleration_m_s2.norm();
+        if !(accel > 0.0 && self.timeout_s > 0.0) {
+            return (1, if accel.is_nan() { f64::NAN } else { 0.0 });
+        }
+        let wanted = (self.timeout_s * (accel / (8.0 * tolerance_m)).sqrt()).ceil();
+        let chords = if wanted.is_finite() {
+            wanted.clamp(1.0, max_chords as f64) as usize
+        } else {
+            max_chords
+        };
+        let h = self.timeout_s / chords as f64;
+        (chords, accel * h * h / 8.0)
+    }
+
+    /// The excursion's clearance to the sphere of `subject`: the least distance from its drift
+    /// (in chords, less their sag) and its stop to the sphere's surface, metres; negative when
+    /// it enters the sphere, NaN when anything is NaN.
+    pub fn clearance_to_m(&self, subject: &BlendSubject) -> f64 {
+        let c = &subject.position_m;
+        let r = subject.d_min_m;
+        let near = !((self.setpoint.position_m - c).norm() - r > self.drift_reach_m() + NEAR_M);
+        let (chords, sag) = if near {
+            self.chords(SAG_TOLERANCE_M, MAX_CHORDS)
+        } else {
+            self.chords(SAG_TOLERANCE_M, FAR_CHORDS)
+        };
+        let h = self.timeout_s / chords as f64;
+        let mut least = f64::INFINITY;
+        let mut from = self.setpoint.position_m;
+        for k in 1..=chords {
+            let to = self.drift_at_m(k as f64 * h);
+            least = least.min(segment_distance_m(&from, &to, c) - r - sag);
+            from = to;
+        }
+        let stop = segment_distance_m(&from, &self.rest_point_m(), c) - r;
+        let least = least.min(stop);
+        if sag.is_nan() || stop.is_nan() {
+            f64::NAN
+        } else {
+            least
+        }
+    }
+
+    /// The least of [`Excursion::clearance_to_m`] over `subjects` (infinite with none).
+    pub fn clearance_m(&self, subjects: &[BlendSubject]) -> f64 {
+        subjects
+            .iter()
+            .map(|s| self.clearance_to_m(s))
+            .fold(f64::INFINITY, |a, b| if b.is_nan() { b } else { a.min(b) })
+    }
+
+    /// `r / (r + c)`: at most 1 exactly when the excursion stays outside every sphere. 0 at
+    /// rest or with no spheres; infinite when it reaches deeper into a sphere than its reach;
+    /// NaN reads as infinite.
+    pub fn usage(&self, subjects: &[BlendSubject]) -> f64 {
+        let reach = self.reach_m();
+        if reach == 0.0 {
+            return 0.0;
+        }
+        let clearance = self.clearance_m(subjects);
+        if clearance == f64::INFINITY {
+            return 0.0;
+        }
+        let room = reach + clearance;
+        if !(room > 0.0) || reach.is_nan() {
+            return f64::INFINITY;
+        }
+        reach / room
+    }
+}
+
+/// Distance from `c` to the closest point of the segment `a..b`, metres.
+fn segment_distance_m(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
+    let ab = b - a;
+    let len_sq = ab.norm_squared();
+    let t = if len_sq > 0.0 {
+        ((c - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t - c).norm()
 }
 
 /// Distance along the ray from `position_m` in the unit `direction` to the first point where it
@@ -81,49 +258,66 @@ fn free_run_into_m(position_m: &Vec3, direction: &Vec3, subject: &BlendSubject) 
     q / (-b + discriminant.sqrt())
 }
 
-/// The free run `F` ahead of a vehicle at `position_m` moving along `velocity_m_s`: the distance
-/// along its velocity to the first sphere it would enter (infinite if none, or at rest).
-pub fn free_run_m(position_m: &Vec3, velocity_m_s: &Vec3, subjects: &[BlendSubject]) -> f64 {
-    let speed = velocity_m_s.norm();
-    if speed.is_nan() {
-        return 0.0;
-    }
-    if speed == 0.0 {
-        return f64::INFINITY;
-    }
-    let direction = velocity_m_s / speed;
-    subjects
-        .iter()
-        .map(|s| free_run_into_m(position_m, &direction, s))
-        .fold(f64::INFINITY, f64::min)
+/// The excursion's usage for `setpoint`: see [`Excursion::usage`].
+pub fn link_loss_usage(setpoint: &Setpoint, link: &LinkProfile, subjects: &[BlendSubject]) -> f64 {
+    Excursion::new(setpoint, link).usage(subjects)
 }
 
-/// `s / F`: at most 1 exactly when the drift-and-brake segment from `position_m` stays outside
-/// every sphere. 0 at rest; infinite when moving from inside a sphere; NaN reads as infinite.
-pub fn link_loss_usage(
-    position_m: &Vec3,
-    velocity_m_s: &Vec3,
+/// The shortest duration `T` at which a sample keeps the rule, given its setpoint at `T = 1`
+/// (so at `T` its velocity is divided by `T` and its acceleration by `T^2`), and not below
+/// `at_least_s` (a caller that already needs that long asks only whether this sample needs
+/// longer). 0 if it never moves or nothing is ahead; infinite if it cannot be made safe.
+///
+/// With no acceleration, the straight excursion of length `s(T)` keeps out of the spheres while
+/// `s` is at most the free run `F` along its ray: the root of
+/// `F T^2 - v_1 T_g T - v_1^2 / (2 a_b) = 0`. With one, a bisection to a relative 1e-9 from the
+/// first doubling of `at_least_s` that keeps the rule.
+pub fn shortest_safe_duration_s(
+    at_one_second: &Setpoint,
     link: &LinkProfile,
     subjects: &[BlendSubject],
+    at_least_s: f64,
 ) -> f64 {
-    let distance = drift_and_brake_distance_m(velocity_m_s.norm(), link);
-    if distance == 0.0 {
-        return 0.0;
+    let at_least_s = at_least_s.max(0.0);
+    if at_one_second.acceleration_m_s2 == Vec3::zeros() {
+        let v = at_one_second.velocity_m_s;
+        let speed = v.norm();
+        let free_run = if speed > 0.0 {
+            subjects
+                .iter()
+                .map(|s| free_run_into_m(&at_one_second.position_m, &(v / speed), s))
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            f64::INFINITY
+        };
+        return straight_shortest_s(speed, free_run, link).max(at_least_s);
     }
-    let usage = distance / free_run_m(position_m, velocity_m_s, subjects);
-    if usage.is_nan() { f64::INFINITY } else { usage }
+    let keeps = |t: f64| link_loss_usage(&at_one_second.slowed(t), link, subjects) <= 1.0;
+    let mut lo = at_least_s.max(1e-9);
+    if keeps(lo) {
+        return at_least_s;
+    }
+    let mut hi = 2.0 * lo;
+    while !keeps(hi) {
+        if hi > LONGEST_DURATION_S {
+            return f64::INFINITY;
+        }
+        lo = hi;
+        hi *= 2.0;
+    }
+    while hi / lo > 1.0 + DURATION_PRECISION {
+        let mid = (lo * hi).sqrt();
+        if keeps(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    hi
 }
 
-/// The shortest duration `T` at which a sample keeps the rule, given its speed at `T = 1`
-/// (`speed_at_one_second_m_s`, so its speed at `T` is that over `T`) and its free run: the root of
-/// `F T^2 - v_1 T_g T - v_1^2 / (2 a_b) = 0`. 0 if it never moves or nothing is ahead; infinite if
-/// it moves from inside a sphere.
-pub fn shortest_safe_duration_s(
-    speed_at_one_second_m_s: f64,
-    free_run_m: f64,
-    link: &LinkProfile,
-) -> f64 {
-    let v = speed_at_one_second_m_s;
+/// The closed form for a straight excursion: speed `v` at `T = 1`, free run `free_run_m`.
+fn straight_shortest_s(v: f64, free_run_m: f64, link: &LinkProfile) -> f64 {
     if v == 0.0 || free_run_m == f64::INFINITY {
         return 0.0;
     }
@@ -133,21 +327,6 @@ pub fn shortest_safe_duration_s(
     let drift = v * link.guid_timeout_s;
     let brake = v * v / (2.0 * link.brake_deceleration_m_s2);
     (drift + (drift * drift + 4.0 * brake * free_run_m).sqrt()) / (2.0 * free_run_m)
-}
-
-/// [`shortest_safe_duration_s`] for a vehicle at `position_m` whose velocity at `T = 1` is
-/// `velocity_at_one_second_m_s`.
-pub fn shortest_safe_duration_at_s(
-    position_m: &Vec3,
-    velocity_at_one_second_m_s: &Vec3,
-    link: &LinkProfile,
-    subjects: &[BlendSubject],
-) -> f64 {
-    shortest_safe_duration_s(
-        velocity_at_one_second_m_s.norm(),
-        free_run_m(position_m, velocity_at_one_second_m_s, subjects),
-        link,
-    )
 }
 
 #[cfg(test)]
@@ -169,74 +348,165 @@ mod tests {
         }
     }
 
+    fn moving(p: Vec3, v: Vec3) -> Setpoint {
+        accelerating(p, v, Vec3::zeros())
+    }
+
+    fn accelerating(p: Vec3, v: Vec3, a: Vec3) -> Setpoint {
+        Setpoint {
+            position_m: p,
+            velocity_m_s: v,
+            acceleration_m_s2: a,
+        }
+    }
+
     #[test]
-    fn the_rest_point_is_one_timeout_of_drift_plus_the_braking_distance() {
+    fn with_no_acceleration_the_rest_point_is_one_timeout_of_drift_plus_the_braking_distance() {
         let l = link(1.0, 2.0);
-        let rest = rest_point_m(&Vec3::zeros(), &Vec3::new(3.0, 4.0, 0.0), &l);
+        let e = Excursion::new(&moving(Vec3::zeros(), Vec3::new(3.0, 4.0, 0.0)), &l);
         // 5 m/s: 5 m of drift, 25 / 4 m of braking, along (0.6, 0.8, 0).
         let s = 5.0 + 6.25;
-        assert!((rest - Vec3::new(0.6 * s, 0.8 * s, 0.0)).norm() < 1e-12);
-        assert_eq!(rest_point_m(&Vec3::x(), &Vec3::zeros(), &l), Vec3::x());
+        assert!((e.rest_point_m() - Vec3::new(0.6 * s, 0.8 * s, 0.0)).norm() < 1e-12);
+        assert!((e.reach_m() - s).abs() < 1e-12);
+        let still = Excursion::new(&moving(Vec3::x(), Vec3::zeros()), &l);
+        assert_eq!(still.rest_point_m(), Vec3::x());
+        assert_eq!(still.reach_m(), 0.0);
     }
 
     #[test]
-    fn the_free_run_ends_where_the_ray_enters_the_nearest_sphere() {
-        let spheres = [sphere(10.0, 0.0, 0.0, 2.0), sphere(5.0, 0.0, 0.0, 1.0)];
-        let at = Vec3::zeros();
-        assert!((free_run_m(&at, &Vec3::x(), &spheres) - 4.0).abs() < 1e-12);
-        // Passing 1.5 m from the small sphere's centre misses it but enters the big one.
-        let aside = Vec3::new(0.0, 1.5, 0.0);
-        let expected = 10.0 - (4.0f64 - 2.25).sqrt();
-        assert!((free_run_m(&aside, &Vec3::x(), &spheres) - expected).abs() < 1e-12);
-        // Heading away, or touching only: nothing ahead.
-        assert_eq!(free_run_m(&at, &-Vec3::x(), &spheres), f64::INFINITY);
-        let touching = Vec3::new(0.0, 2.0, 0.0);
-        assert_eq!(
-            free_run_m(&touching, &Vec3::x(), &spheres[..1]),
-            f64::INFINITY
+    fn the_last_acceleration_carries_on_through_the_timeout() {
+        // 2 m/s east, 1 m/s^2 north, 1 s timeout: the target drifts to (2, 0.5) and is then
+        // moving at (2, 1); the stop runs |(2, 1)|^2 / (2 * 2) = 1.25 m along (2, 1) / sqrt 5.
+        let l = link(1.0, 2.0);
+        let e = Excursion::new(
+            &accelerating(Vec3::zeros(), Vec3::new(2.0, 0.0, 0.0), Vec3::y()),
+            &l,
         );
-        // Inside: no room at all.
-        assert_eq!(
-            free_run_m(&Vec3::new(5.5, 0.0, 0.0), &Vec3::y(), &spheres),
-            0.0
+        assert!((e.drift_end_m() - Vec3::new(2.0, 0.5, 0.0)).norm() < 1e-12);
+        let rest = Vec3::new(2.0, 0.5, 0.0) + Vec3::new(2.0, 1.0, 0.0) * (1.25 / 5f64.sqrt());
+        assert!((e.rest_point_m() - rest).norm() < 1e-12);
+        assert!((e.reach_m() - (2.0 + 0.5 + 1.25)).abs() < 1e-12);
+        // Near a sphere the chords keep within the tolerance of the parabola, up to the cap.
+        let (chords, sag) = e.chords(SAG_TOLERANCE_M, MAX_CHORDS);
+        assert!(
+            sag <= SAG_TOLERANCE_M && chords <= MAX_CHORDS,
+            "{chords} {sag}"
         );
     }
 
     #[test]
-    fn usage_is_one_where_the_segment_just_reaches_a_sphere() {
+    fn the_clearance_is_the_parabolas_least_distance_to_the_surface() {
+        // Drifting east at 2 m/s with 1 m/s^2 north for 1 s: the target passes (1, 0.125) at
+        // t = 0.5. A sphere of radius 0.5 centred 1 m north of that point is cleared by 0.5 m
+        // there, and by more elsewhere (the parabola bends towards it: by a little less).
+        let l = link(1.0, 1e9);
+        let e = Excursion::new(
+            &accelerating(Vec3::zeros(), Vec3::new(2.0, 0.0, 0.0), Vec3::y()),
+            &l,
+        );
+        let above = sphere(1.0, 1.125, 0.0, 0.5);
+        // The true least distance, by dense sampling.
+        let truth = (0..=100_000)
+            .map(|i| (e.drift_at_m(i as f64 * 1e-5) - above.position_m).norm())
+            .fold(f64::INFINITY, f64::min)
+            - above.d_min_m;
+        let c = e.clearance_to_m(&above);
+        assert!(
+            c <= truth + 1e-9 && truth - c < 2.0 * SAG_TOLERANCE_M,
+            "{c} vs {truth}"
+        );
+        assert!(truth < 0.5 && truth > 0.4, "{truth}");
+    }
+
+    #[test]
+    fn an_acceleration_towards_a_sphere_the_velocity_misses_is_caught() {
+        // Flying east past a sphere 1.5 m to the north (radius 1): the velocity alone misses it,
+        // but 2 m/s^2 northward bends the drift into it.
+        let l = link(1.0, 0.8);
+        let spheres = [sphere(3.0, 1.5, 0.0, 1.0)];
+        let straight = moving(Vec3::zeros(), Vec3::new(2.0, 0.0, 0.0));
+        let curving = accelerating(straight.position_m, straight.velocity_m_s, Vec3::y() * 2.0);
+        assert!(link_loss_usage(&straight, &l, &spheres) < 1.0);
+        assert!(link_loss_usage(&curving, &l, &spheres) > 1.0);
+        // Bending away instead keeps it clear.
+        let away = accelerating(straight.position_m, straight.velocity_m_s, -Vec3::y() * 2.0);
+        assert!(link_loss_usage(&away, &l, &spheres) < 1.0);
+    }
+
+    #[test]
+    fn usage_is_one_where_the_excursion_just_reaches_a_sphere() {
         let spheres = [sphere(10.0, 0.0, 0.0, 2.0)];
         let l = link(1.0, 2.0);
-        // s(v) = v + v^2 / 4 = 8 m at v = 4 m/s: the segment ends on the surface.
-        let usage = link_loss_usage(&Vec3::zeros(), &Vec3::new(4.0, 0.0, 0.0), &l, &spheres);
-        assert!((usage - 1.0).abs() < 1e-12, "{usage}");
-        assert_eq!(
-            link_loss_usage(&Vec3::zeros(), &Vec3::zeros(), &l, &spheres),
-            0.0
+        // s(v) = v + v^2 / 4 = 8 m at v = 4 m/s: the excursion ends on the surface.
+        let at =
+            |v: f64| link_loss_usage(&moving(Vec3::zeros(), Vec3::new(v, 0.0, 0.0)), &l, &spheres);
+        assert!((at(4.0) - 1.0).abs() < 1e-12, "{}", at(4.0));
+        // Continuous through it: a little slower clears, a little faster enters.
+        assert!(at(3.99) < 1.0 && at(3.99) > 0.99);
+        assert!(at(4.01) > 1.0 && at(4.01) < 1.01);
+        // Passing beside or heading away: the room is the clearance.
+        let beside = moving(Vec3::new(0.0, 3.0, 0.0), Vec3::new(4.0, 0.0, 0.0));
+        let u = link_loss_usage(&beside, &l, &spheres);
+        assert!(
+            (u - 8.0 / (8.0 + (2f64.powi(2) + 3.0f64.powi(2)).sqrt() - 2.0)).abs() < 1e-12,
+            "{u}"
         );
-        let nan = Vec3::new(f64::NAN, 0.0, 0.0);
+        assert_eq!(at(0.0), 0.0);
+        let nan = moving(Vec3::zeros(), Vec3::new(f64::NAN, 0.0, 0.0));
+        assert_eq!(link_loss_usage(&nan, &l, &spheres), f64::INFINITY);
+        let nan_accel = accelerating(Vec3::zeros(), Vec3::x(), Vec3::new(0.0, f64::NAN, 0.0));
+        assert_eq!(link_loss_usage(&nan_accel, &l, &spheres), f64::INFINITY);
         assert_eq!(
-            link_loss_usage(&Vec3::zeros(), &nan, &l, &spheres),
-            f64::INFINITY
-        );
-        assert_eq!(
-            link_loss_usage(&Vec3::zeros(), &Vec3::x(), &l, &[]),
+            link_loss_usage(&moving(Vec3::zeros(), Vec3::x()), &l, &[]),
             0.0,
             "no spheres, nothing to hit"
         );
+        // Reaching right through a sphere: more than its reach inside.
+        let inside = moving(Vec3::new(10.0, 0.0, 0.0), Vec3::new(0.1, 0.0, 0.0));
+        assert_eq!(link_loss_usage(&inside, &l, &spheres), f64::INFINITY);
     }
 
     #[test]
-    fn the_closed_form_duration_puts_the_segment_on_the_surface() {
+    fn the_closed_form_duration_puts_the_excursion_on_the_surface() {
         let l = link(1.0, 2.0);
+        let spheres = [sphere(10.0, 0.0, 0.0, 2.0)];
         // At T = 1 the sample moves at 12 m/s with 8 m free: at T = 3 it moves at 4 m/s, where
         // s = 8 m exactly.
-        let t = shortest_safe_duration_s(12.0, 8.0, &l);
+        let fast = moving(Vec3::zeros(), Vec3::new(12.0, 0.0, 0.0));
+        let t = shortest_safe_duration_s(&fast, &l, &spheres, 0.0);
         assert!((t - 3.0).abs() < 1e-12, "{t}");
-        assert_eq!(shortest_safe_duration_s(0.0, 8.0, &l), 0.0);
-        assert_eq!(shortest_safe_duration_s(12.0, f64::INFINITY, &l), 0.0);
-        assert_eq!(shortest_safe_duration_s(12.0, 0.0, &l), f64::INFINITY);
+        assert!((link_loss_usage(&fast.slowed(t), &l, &spheres) - 1.0).abs() < 1e-9);
+        assert_eq!(shortest_safe_duration_s(&fast, &l, &spheres, 5.0), 5.0);
+        let still = moving(Vec3::zeros(), Vec3::zeros());
+        assert_eq!(shortest_safe_duration_s(&still, &l, &spheres, 0.0), 0.0);
+        let away = moving(Vec3::zeros(), -fast.velocity_m_s);
+        assert_eq!(shortest_safe_duration_s(&away, &l, &spheres, 0.0), 0.0);
+        let inside = moving(Vec3::new(10.0, 0.0, 0.0), Vec3::x());
+        assert_eq!(
+            shortest_safe_duration_s(&inside, &l, &spheres, 0.0),
+            f64::INFINITY
+        );
         // No timeout: braking only, T = v_1 / sqrt(2 a F).
-        let t = shortest_safe_duration_s(12.0, 9.0, &link(0.0, 2.0));
+        let nine_free = moving(Vec3::new(-1.0, 0.0, 0.0), fast.velocity_m_s);
+        let t = shortest_safe_duration_s(&nine_free, &link(0.0, 2.0), &spheres, 0.0);
         assert!((t - 12.0 / 6.0).abs() < 1e-12, "{t}");
+    }
+
+    #[test]
+    fn the_bisected_duration_is_the_boundary_of_the_rule() {
+        let l = link(1.0, 0.8);
+        let spheres = [sphere(4.0, 1.2, 0.0, 1.0)];
+        // Heading east past the sphere with an acceleration bending the drift north into it.
+        let sample = accelerating(Vec3::zeros(), Vec3::new(6.0, 0.0, 0.0), Vec3::y() * 6.0);
+        let t = shortest_safe_duration_s(&sample, &l, &spheres, 1e-3);
+        assert!(t.is_finite() && t > 1.0, "{t}");
+        let used = link_loss_usage(&sample.slowed(t), &l, &spheres);
+        assert!(used <= 1.0 && used > 1.0 - 1e-6, "{used}");
+        assert!(link_loss_usage(&sample.slowed(t * (1.0 - 1e-6)), &l, &spheres) > 1.0);
+        // A caller that already needs longer gets its own figure back.
+        assert_eq!(
+            shortest_safe_duration_s(&sample, &l, &spheres, 2.0 * t),
+            2.0 * t
+        );
     }
 }

@@ -16,8 +16,9 @@
 //!   of the band and 1 at its own end, and stays well-behaved when a bound is 0 (the Solo gimbal's
 //!   level limit) or negative. A side reads below 0 only when the opposite side is broken.
 //!
-//! - link-loss rest point: the drift-and-brake distance over the free run ahead of the sample
-//!   (see [`super::link_loss`]); the one limit that also needs the subjects' safety spheres.
+//! - link-loss rest point: the drift-and-brake excursion's reach over its reach plus its
+//!   clearance to the spheres (see [`super::link_loss`]); the one limit that also needs the
+//!   subjects' safety spheres.
 //!
 //! A sample with a NaN anywhere reads as infinitely over the limits it touches, never as within.
 //!
@@ -27,7 +28,7 @@
 use std::fmt;
 
 use crate::core::flight::flatness::{Effort, FlatOutput, effort};
-use crate::core::flight::link_loss::link_loss_usage;
+use crate::core::flight::link_loss::{Setpoint, link_loss_usage};
 use crate::core::geometry::{Vec3, horizontal};
 use crate::core::transition::blend::BlendSubject;
 
@@ -72,8 +73,8 @@ impl GimbalProtocol {
 /// [`super::link_loss`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LinkProfile {
-    /// ArduCopter's GUID_TIMEOUT, which the console sets on connect: how long GUIDED flies on at
-    /// the last setpoint's velocity after the stream stops, seconds. At least 0; ArduCopter itself
+    /// ArduCopter's GUID_TIMEOUT, which the console sets on connect: how long GUIDED flies on
+    /// along the last setpoint (its velocity and acceleration) after the stream stops, seconds. At least 0; ArduCopter itself
     /// never times out sooner than 0.1 s, so 0 models only the braking.
     pub guid_timeout_s: f64,
     /// The deceleration the vehicle is assumed to brake at, in a straight line, once the timeout
@@ -350,7 +351,15 @@ pub fn limit_usage(
         ),
         (
             Limit::LinkLossRestPoint,
-            link_loss_usage(position, velocity, &profile.link, subjects),
+            link_loss_usage(
+                &Setpoint {
+                    position_m: *position,
+                    velocity_m_s: *velocity,
+                    acceleration_m_s2: sample.flat.acceleration_m_s2,
+                },
+                &profile.link,
+                subjects,
+            ),
         ),
     ]
 }

@@ -5,18 +5,18 @@
 //!
 //! Every time-dependent limit (speeds, acceleration, tilt, thrust, body, yaw and gimbal rates)
 //! only grows as `T` shrinks, since the derivatives scale as `T^-1`, `T^-2` and `T^-3`, so
-//! feasibility is monotone in `T` and bisection finds the boundary. So does the link-loss rule
-//! (`core::flight::link_loss`): the drift-and-brake segment of each sample lies along the path's
-//! tangent, whose direction does not depend on `T`, and its length only shrinks as `T` grows, so a
-//! plan that cannot keep its rest points out of the spheres at the shortest flyable duration is
-//! slowed until it can; each sample's own shortest safe duration is a closed form, so where the
-//! rule binds it is found exactly at the search points, and the output samples between them
-//! stretch it further by their own closed forms where they need more. A move no duration up to an
-//! hour makes keep every limit at every output sample is refused as too slow. The limits that
+//! feasibility is monotone in `T` and bisection finds the boundary. The link-loss rule
+//! (`core::flight::link_loss`) slows a move too: each sample's drift-and-brake excursion walks
+//! less of one fixed parabola, and a shorter stop, as `T` grows, so a plan that cannot keep its
+//! excursions out of the spheres at the shortest flyable duration is slowed until it can. Each
+//! sample's own shortest safe duration is found exactly (a closed form, or a fine bisection), so
+//! where the rule binds it is found exactly at the search points, and the output samples between
+//! them stretch it further by their own bounds where they need more. A move no duration up to an
+//! //! hour makes keep every limit at every output sample is refused as too slow. The limits that
 //! depend only on the path (gimbal pitch range, geofence) hold at every `T` or at none: they are
 //! checked first and reported with where they fail.
 
-use crate::core::flight::link_loss::shortest_safe_duration_at_s;
+use crate::core::flight::link_loss::{Setpoint, shortest_safe_duration_s};
 use crate::core::flight::{LIMIT_COUNT, Limit, VehicleProfile, limit_usage};
 use crate::core::timing::trajectory::{CameraMove, MoveGeometry, TrajectorySample};
 use crate::core::transition::blend::BlendSubject;
@@ -222,20 +222,26 @@ fn exact_power(limit: Limit) -> Option<i32> {
     }
 }
 
+/// A sample's setpoint as it would be at `T = 1`, from the sample at `duration_s`.
+fn setpoint_at_one_second(s: &TrajectorySample, duration_s: f64) -> Setpoint {
+    Setpoint {
+        position_m: s.look_from_m,
+        velocity_m_s: s.velocity_m_s * duration_s,
+        acceleration_m_s2: s.acceleration_m_s2 * (duration_s * duration_s),
+    }
+}
+
 /// The longest of the link-loss rule's shortest safe durations over `samples` of a move timed at
-/// `duration_s` (each sample's velocity at `T = 1` is its velocity times `duration_s`).
+/// `duration_s`, and at least `duration_s`.
 fn link_loss_needs(samples: &[TrajectorySample], duration_s: f64, checks: Checks) -> f64 {
-    samples
-        .iter()
-        .map(|s| {
-            shortest_safe_duration_at_s(
-                &s.look_from_m,
-                &(s.velocity_m_s * duration_s),
-                &checks.profile.link,
-                checks.subjects,
-            )
-        })
-        .fold(0.0, f64::max)
+    samples.iter().fold(duration_s, |needed, s| {
+        shortest_safe_duration_s(
+            &setpoint_at_one_second(s, duration_s),
+            &checks.profile.link,
+            checks.subjects,
+            needed,
+        )
+    })
 }
 
 /// The shortest duration (to `DURATION_PRECISION`) at which `points` keep every time-dependent
@@ -243,7 +249,7 @@ fn link_loss_needs(samples: &[TrajectorySample], duration_s: f64, checks: Checks
 ///
 /// The limits with exact power laws, and the link-loss rule, give a lower bound at once: at
 /// `T = 1` a limit used `x` times over with power `p` needs `T >= x^(1/p)`, and each sample's
-/// drift-and-brake segment fits its free run from `link_loss::shortest_safe_duration_s` on. Where
+/// drift-and-brake excursion clears the spheres from `link_loss::shortest_safe_duration_s` on. Where
 /// that bound is itself feasible it is the answer; otherwise tilt, thrust or body rate bind, and
 /// bisection runs from it.
 fn shortest(
@@ -265,11 +271,14 @@ fn shortest(
                 }
             }
         }
-        let needed = shortest_safe_duration_at_s(
-            &s.look_from_m,
-            &s.velocity_m_s,
+    }
+    // Only the samples whose excursion the bound so far does not already keep clear search.
+    for s in at_one_second {
+        let needed = shortest_safe_duration_s(
+            &setpoint_at_one_second(s, 1.0),
             &checks.profile.link,
             checks.subjects,
+            bound.0,
         );
         if needed > bound.0 {
             bound = (needed, Some(Limit::LinkLossRestPoint));

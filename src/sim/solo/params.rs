@@ -13,7 +13,7 @@ use crate::core::flight::VehicleProfile;
 /// One simulated parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Param {
-    /// s: GUIDED flies on at the last velocity this long without a setpoint (min 0.1).
+    /// s: GUIDED carries the last setpoint on this long without a new one (min 0.1).
     GuidTimeout,
     /// cm/s, horizontal speed of GUIDED's and RTL's shaping.
     WpnavSpeed,
