@@ -174,11 +174,13 @@ impl Excursion {
     pub fn clearance_to_m(&self, subject: &BlendSubject) -> f64 {
         let c = &subject.position_m;
         let r = subject.d_min_m;
-        let near = !((self.setpoint.position_m - c).norm() - r > self.drift_reach_m() + NEAR_M);
-        let (chords, sag) = if near {
-            self.chords(SAG_TOLERANCE_M, MAX_CHORDS)
-        } else {
+        let gap = (self.setpoint.position_m - c).norm() - r;
+        let far = gap > self.drift_reach_m() + NEAR_M;
+        // (NaN is not far: it is walked, and reads NaN.)
+        let (chords, sag) = if far {
             self.chords(SAG_TOLERANCE_M, FAR_CHORDS)
+        } else {
+            self.chords(SAG_TOLERANCE_M, MAX_CHORDS)
         };
         let h = self.timeout_s / chords as f64;
         let mut least = f64::INFINITY;
@@ -218,7 +220,7 @@ impl Excursion {
             return 0.0;
         }
         let room = reach + clearance;
-        if !(room > 0.0) || reach.is_nan() {
+        if room.is_nan() || room <= 0.0 {
             return f64::INFINITY;
         }
         reach / room
