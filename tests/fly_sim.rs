@@ -4,23 +4,19 @@
 
 #[path = "support/binary.rs"]
 mod binary;
+#[path = "support/flight.rs"]
+mod flight;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
-#[path = "support/trajectories.rs"]
-mod trajectories;
 
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use cinepilot::core::geometry::Vec3;
-use cinepilot::core::timing::TimedTrajectory;
-use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
-use cinepilot::link::{
-    CopterMode, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
-};
+use cinepilot::link::{CopterMode, LinkUrl, Session, SessionSettings, abort_and_hold};
 use cinepilot::sim::{SoloConfig, SoloServer};
+use flight::{airborne, start_dash, time_to_slow};
 
 #[test]
 fn the_binary_takes_off_and_flies_apex_external_internal_within_half_a_metre() {
@@ -64,81 +60,6 @@ fn the_binary_takes_off_and_flies_apex_external_internal_within_half_a_metre() {
     let (records, counts) = cinepilot::link::read_tlog(&std::fs::read(tlog).expect("read"));
     assert_eq!(counts.bad, 0);
     assert!(records.len() > 500, "{} records", records.len());
-}
-
-/// A session and a simulated Solo that has taken off to 5 m.
-fn airborne(session_url: &str, gcs: Option<SocketAddr>) -> (Arc<Session>, SoloServer) {
-    let session =
-        Session::open(SessionSettings::new(LinkUrl::parse(session_url).unwrap())).expect("session");
-    let gcs = gcs.unwrap_or_else(|| session.local_addr().expect("address"));
-    let sim = SoloServer::spawn(SoloConfig::with_gcs(gcs)).expect("sim");
-    session
-        .wait_for_heartbeat(Duration::from_secs(10))
-        .expect("heartbeat");
-    session.request_telemetry().expect("telemetry");
-    session
-        .configure_guided_timeout(1.0)
-        .expect("GUID_TIMEOUT confirmed");
-    session
-        .take_off(5.0, Duration::from_secs(30))
-        .expect("take-off");
-    (Arc::new(session), sim)
-}
-
-/// The world frame of the simulated Solo: its boot origin, home where it armed.
-fn world(session: &Session) -> WorldFrame {
-    let origin = cinepilot::sim::solo::DEFAULT_HOME;
-    let home = session.state().home.expect("home").value;
-    WorldFrame {
-        origin,
-        home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
-    }
-}
-
-/// East at `speed` for `seconds` from where the vehicle is, eased in over the first second,
-/// at 25 Hz.
-fn dash(start_m: Vec3, speed_m_s: f64, seconds: f64) -> TimedTrajectory {
-    trajectories::at_25_hz(seconds, |t| {
-        let (x, v, a) = if t < 1.0 {
-            (0.5 * speed_m_s * t * t, speed_m_s * t, speed_m_s)
-        } else {
-            (speed_m_s * (t - 0.5), speed_m_s, 0.0)
-        };
-        trajectories::Point {
-            position_m: start_m + Vec3::new(x, 0.0, 0.0),
-            velocity_m_s: Vec3::new(v, 0.0, 0.0),
-            acceleration_m_s2: Vec3::new(a, 0.0, 0.0),
-            look_at_m: start_m + Vec3::new(x + 5.0, 0.0, -3.0),
-            gimbal_pitch_rad: -0.5,
-        }
-    })
-}
-
-fn start_dash(session: &Arc<Session>, sim: &SoloServer, seconds: f64) -> Stream {
-    let world = world(session);
-    let here = sim.truth().position_m;
-    Stream::start(
-        session.clone(),
-        dash(here, 2.0, seconds),
-        StreamSettings {
-            world,
-            gimbal: GimbalCommand::ManagerV2,
-        },
-        None,
-    )
-    .expect("stream")
-}
-
-/// Seconds until the vehicle's true speed falls below `speed_m_s`.
-fn time_to_slow(sim: &SoloServer, speed_m_s: f64, within: Duration) -> Option<f64> {
-    let started = Instant::now();
-    while started.elapsed() < within {
-        if sim.truth().velocity_m_s.norm() < speed_m_s {
-            return Some(started.elapsed().as_secs_f64());
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    None
 }
 
 #[test]

@@ -305,7 +305,7 @@ fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
             world,
             gimbal: GimbalCommand::ManagerV2,
         },
-        Some(cinepilot::link::link_guard(session.clone(), 120.0, 300.0)),
+        Some(cinepilot::link::link_guard(session.clone())),
     )
     .expect("streams");
     std::thread::sleep(Duration::from_millis(300));

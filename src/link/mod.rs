@@ -6,11 +6,13 @@
 //! trajectory samples as setpoints (`setpoint`), and the live session: reader, heartbeat,
 //! commands retried until acknowledged, mode changes confirmed by the heartbeat, parameters
 //! confirmed by PARAM_VALUE, and BRAKE (`session`); streaming a timed trajectory at a steady
-//! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`); MAVLink 2
-//! signing (`signing`).
+//! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`); the guards
+//! that stop a stream: lost link, geofence (now or predicted), stale trackers (`guards`);
+//! MAVLink 2 signing (`signing`).
 
 pub mod connection;
 pub mod frame;
+pub mod guards;
 pub mod session;
 pub mod setpoint;
 pub mod signing;
@@ -20,9 +22,11 @@ pub mod vehicle;
 
 pub use connection::LinkUrl;
 pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
+pub use guards::{FENCE_HORIZON_S, all_of, fence_guard, link_guard, tracker_guard};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
 pub use stream::{
-    AbortHandle, Guard, Stream, StreamReport, StreamSettings, abort_and_hold, link_guard,
+    AbortHandle, Guard, GuardTick, Stream, StreamProgress, StreamReport, StreamSettings,
+    abort_and_hold,
 };
 pub use tlog::{TlogCounts, TlogRecord, TlogWriter, read_tlog};
 pub use vehicle::{CopterMode, VehicleState};

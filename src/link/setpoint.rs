@@ -35,6 +35,23 @@ pub struct WorldFrame {
     pub home_m: Vec3,
 }
 
+impl WorldFrame {
+    /// The vehicle's reported position and velocity (GLOBAL_POSITION_INT) in ENU metres and
+    /// m/s, with when it arrived.
+    pub fn vehicle_m(
+        &self,
+        state: &crate::link::VehicleState,
+    ) -> Option<(Vec3, Vec3, std::time::Instant)> {
+        let p = state.position.as_ref()?;
+        let mut enu = self
+            .origin
+            .enu_m(p.value.lat_deg, p.value.lon_deg, self.origin.height_m);
+        enu.z = self.home_m.z + p.value.relative_alt_m;
+        let [n, e, d] = p.value.velocity_ned_m_s;
+        Some((enu, Vec3::new(e, n, -d), p.at))
+    }
+}
+
 /// Who the setpoints are for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Target {

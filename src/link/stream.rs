@@ -4,25 +4,45 @@
 //! wall clock: the position target (position, velocity and acceleration feed-forward, yaw and
 //! yaw rate) and the gimbal pitch, every tick. Before each tick it looks at the abort flag and
 //! at the guard (a callback that names a reason to stop: a stale tracker, a lost link, a
-//! predicted geofence breach); either ends the stream at once. While streaming it measures the
-//! send jitter and the tracking error between the plan and the vehicle's reported position.
+//! predicted geofence breach; see `guards`); either ends the stream at once. While streaming it
+//! measures the send jitter and the tracking error between the plan and the vehicle's reported
+//! position, live ([`Stream::progress`]) and in the report at the end.
 //!
 //! Abort-and-hold ([`abort_and_hold`]) sets the flag, which the stream sees before its next
 //! send, and switches the vehicle to BRAKE from the calling thread, never queued behind a
 //! setpoint, re-sent until the heartbeat confirms it.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::core::geometry::Vec3;
 use crate::core::timing::TimedTrajectory;
-use crate::link::session::{LINK_LOST_AFTER, LinkError, Session};
+use crate::link::session::{LinkError, Session};
 use crate::link::setpoint::{GimbalCommand, WorldFrame, gimbal_target, position_target};
 
-/// Says why the stream must stop now, or `None` to go on.
-pub type Guard = Box<dyn FnMut() -> Option<String> + Send>;
+/// Says why the stream must stop now, or `None` to go on; asked before every send.
+pub type Guard = Box<dyn FnMut(&GuardTick) -> Option<String> + Send>;
+
+/// What a guard is asked about: the sample about to be sent, of which trajectory, in which
+/// world frame.
+pub struct GuardTick<'a> {
+    pub index: usize,
+    pub trajectory: &'a TimedTrajectory,
+    pub world: &'a WorldFrame,
+}
+
+/// How far a running stream has got, updated every tick.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StreamProgress {
+    pub sent: usize,
+    pub planned: usize,
+    /// The latest plan-against-vehicle distance, metres (`None` before the first comparison).
+    pub tracking_error_m: Option<f64>,
+    /// RMS of the comparisons so far, metres.
+    pub tracking_rms_m: f64,
+}
 
 /// How a trajectory is streamed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,6 +71,7 @@ pub struct StreamReport {
 /// A running stream.
 pub struct Stream {
     abort: Arc<AtomicBool>,
+    progress: Arc<Mutex<StreamProgress>>,
     thread: Option<JoinHandle<StreamReport>>,
 }
 
@@ -77,14 +98,25 @@ impl Stream {
         guard: Option<Guard>,
     ) -> std::io::Result<Stream> {
         let abort = Arc::new(AtomicBool::new(false));
+        let progress = Arc::new(Mutex::new(StreamProgress {
+            planned: trajectory.samples.len(),
+            ..StreamProgress::default()
+        }));
         let flag = abort.clone();
+        let shared = progress.clone();
         let thread = std::thread::Builder::new()
             .name("link-stream".into())
-            .spawn(move || run(&session, &trajectory, &settings, guard, &flag))?;
+            .spawn(move || run(&session, &trajectory, &settings, guard, &flag, &shared))?;
         Ok(Stream {
             abort,
+            progress,
             thread: Some(thread),
         })
+    }
+
+    /// Where the stream is now, and how closely the vehicle follows.
+    pub fn progress(&self) -> StreamProgress {
+        *self.progress.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
     pub fn abort_handle(&self) -> AbortHandle {
@@ -113,42 +145,6 @@ impl Drop for Stream {
     }
 }
 
-/// The guard every stream should have: the link is lost (no vehicle heartbeat for
-/// [`LINK_LOST_AFTER`]), or the vehicle's reported position is outside the geofence (above
-/// `max_altitude_m` over home, or further than `max_distance_m` from it).
-pub fn link_guard(session: Arc<Session>, max_altitude_m: f64, max_distance_m: f64) -> Guard {
-    Box::new(move || {
-        let state = session.state();
-        let age_s = state.heartbeat_age_s(Instant::now())?;
-        if age_s > LINK_LOST_AFTER.as_secs_f64() {
-            return Some(format!("link lost: no heartbeat for {age_s:.1} s"));
-        }
-        let p = state.position.as_ref()?.value;
-        if p.relative_alt_m > max_altitude_m {
-            return Some(format!(
-                "geofence: {:.1} m above home, over {max_altitude_m} m",
-                p.relative_alt_m
-            ));
-        }
-        if let Some(home) = state.home.as_ref() {
-            let origin = crate::tracking::GeodeticOrigin {
-                lat_deg: home.value.lat_deg,
-                lon_deg: home.value.lon_deg,
-                height_m: home.value.alt_msl_m,
-            };
-            let out_m = origin
-                .enu_m(p.lat_deg, p.lon_deg, home.value.alt_msl_m)
-                .norm();
-            if out_m > max_distance_m {
-                return Some(format!(
-                    "geofence: {out_m:.0} m from home, over {max_distance_m} m"
-                ));
-            }
-        }
-        None
-    })
-}
-
 /// Stop the stream (if any) and put the vehicle in BRAKE, confirmed by its heartbeat; returns
 /// the time from the call to the confirmation.
 pub fn abort_and_hold(
@@ -164,18 +160,10 @@ pub fn abort_and_hold(
     Ok(started.elapsed())
 }
 
-/// The vehicle's reported position in the world frame, if fresh.
+/// The vehicle's reported position in the world frame, if it arrived after `since`.
 fn reported_position(session: &Session, world: &WorldFrame, since: Instant) -> Option<Vec3> {
-    let state = session.state();
-    let p = state.position.as_ref()?;
-    if p.at < since {
-        return None;
-    }
-    let mut enu = world
-        .origin
-        .enu_m(p.value.lat_deg, p.value.lon_deg, world.origin.height_m);
-    enu.z = world.home_m.z + p.value.relative_alt_m;
-    Some(enu)
+    let (position, _, at) = world.vehicle_m(&session.state())?;
+    (at >= since).then_some(position)
 }
 
 fn run(
@@ -184,6 +172,7 @@ fn run(
     settings: &StreamSettings,
     mut guard: Option<Guard>,
     abort: &AtomicBool,
+    progress: &Mutex<StreamProgress>,
 ) -> StreamReport {
     let period = Duration::from_secs_f64(1.0 / trajectory.rate_hz);
     let target = session.vehicle();
@@ -208,7 +197,13 @@ fn run(
             std::thread::sleep((due - now).min(Duration::from_millis(1)));
         }
         if report.stopped.is_none()
-            && let Some(reason) = guard.as_mut().and_then(|g| g())
+            && let Some(reason) = guard.as_mut().and_then(|g| {
+                g(&GuardTick {
+                    index: k,
+                    trajectory,
+                    world: &settings.world,
+                })
+            })
         {
             abort.store(true, Ordering::SeqCst);
             report.stopped = Some(reason);
@@ -232,7 +227,11 @@ fn run(
             squared_error += error * error;
             report.tracking_max_m = report.tracking_max_m.max(error);
             report.compared += 1;
+            let mut shared = progress.lock().unwrap_or_else(PoisonError::into_inner);
+            shared.tracking_error_m = Some(error);
+            shared.tracking_rms_m = (squared_error / report.compared as f64).sqrt();
         }
+        progress.lock().unwrap_or_else(PoisonError::into_inner).sent = report.sent;
     }
     if report.compared > 0 {
         report.tracking_rms_m = (squared_error / report.compared as f64).sqrt();

@@ -42,6 +42,34 @@ pub struct Geofence {
     pub max_distance_m: f64,
 }
 
+impl Geofence {
+    /// What `position_m` (ENU around the base station) breaks, if anything: the altitude band
+    /// or the distance.
+    pub fn breach(&self, position_m: &Vec3) -> Option<String> {
+        let z = position_m.z;
+        if z.is_nan() || z < self.min_altitude_m {
+            return Some(format!(
+                "{z:.2} m up, below the {} m floor",
+                self.min_altitude_m
+            ));
+        }
+        if z > self.max_altitude_m {
+            return Some(format!(
+                "{z:.1} m up, above the {} m ceiling",
+                self.max_altitude_m
+            ));
+        }
+        let out_m = horizontal(position_m).norm();
+        if out_m.is_nan() || out_m > self.max_distance_m {
+            return Some(format!(
+                "{out_m:.1} m from the base station, beyond {} m",
+                self.max_distance_m
+            ));
+        }
+        None
+    }
+}
+
 /// Limits for comfortable footage: tighter than what the hardware can do.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CinematicLimits {
@@ -555,6 +583,24 @@ impl VehicleProfile {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_geofence_names_what_a_position_breaks() {
+        let fence = Geofence {
+            min_altitude_m: 0.5,
+            max_altitude_m: 120.0,
+            max_distance_m: 300.0,
+        };
+        assert_eq!(fence.breach(&Vec3::new(10.0, -20.0, 3.0)), None);
+        let low = fence.breach(&Vec3::new(0.0, 0.0, 0.2)).unwrap();
+        assert!(low.contains("below the 0.5 m floor"), "{low}");
+        let high = fence.breach(&Vec3::new(0.0, 0.0, 121.0)).unwrap();
+        assert!(high.contains("above the 120 m ceiling"), "{high}");
+        let far = fence.breach(&Vec3::new(240.0, 190.0, 3.0)).unwrap();
+        assert!(far.contains("beyond 300 m"), "{far}");
+        assert!(fence.breach(&Vec3::new(f64::NAN, 0.0, 3.0)).is_some());
+    }
+
     use super::*;
 
     #[test]

@@ -2,7 +2,14 @@
 //! then for each `--to SHOT` plan from the vehicle's current pose, show the plan, stream it and
 //! report its tracking error; end with the summary line of DESIGN section 7. Ctrl-C is
 //! abort-and-hold. With no field configuration the vehicle's home is the ENU origin and the
-//! subjects come from the scene.
+//! subjects come from the scene; with one (`--config`), the base station is the origin and each
+//! subject with a tracker is planned around where the tracker says it is.
+//!
+//! While a transition streams, its guards stop it (and the vehicle is braked) when the link is
+//! lost, the vehicle is outside the geofence or predicted to be within a second, or a tracked
+//! subject's tracker goes stale; the tracking error is printed once a second.
+
+mod subjects;
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -20,14 +27,15 @@ use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::{PlanSettings, plan_move};
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
 use crate::core::transition::solver::BlendWorkspace;
-use crate::files::{default_vehicle_path, load_scene, load_vehicle};
+use crate::files::{default_vehicle_path, load_field_config, load_scene, load_vehicle};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
 use crate::link::{
-    LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold, link_guard,
+    FENCE_HORIZON_S, Guard, LinkUrl, Session, SessionSettings, Stream, StreamSettings,
+    abort_and_hold, all_of, fence_guard, link_guard, tracker_guard,
 };
 use crate::sim::{SoloConfig, SoloServer};
-use crate::tracking::GeodeticOrigin;
+use crate::tracking::{GeodeticOrigin, TrackingHub};
 
 #[derive(Debug, Args)]
 pub struct FlyArgs {
@@ -54,6 +62,10 @@ pub struct FlyArgs {
     /// it the vehicle's home is the origin (the simulated Solo's own origin when fly starts it).
     #[arg(long, num_args = 3, value_names = ["LAT", "LON", "ALT"], allow_negative_numbers = true)]
     pub base: Option<Vec<f64>>,
+    /// A field configuration: its base station is the ENU origin, and the scene's subjects with
+    /// a tracker there are planned around where their trackers say (and guarded by them).
+    #[arg(long, value_name = "FILE", conflicts_with = "base")]
+    pub config: Option<PathBuf>,
     /// Where the session's .tlog goes.
     #[arg(long, value_name = "DIR", default_value = "tlogs")]
     pub tlog_dir: PathBuf,
@@ -74,6 +86,8 @@ fn parse_target(s: &str) -> Result<(ShotType, Option<String>), String> {
 }
 
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
+/// How often the tracking error is printed while a transition streams.
+const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 /// Shots and plans keep this much further from every subject than its d_min, metres: the
 /// vehicle follows its setpoints to within centimetres in calm air (0.1 m with acceleration
 /// feed-forward, as measured on ArduCopter SITL) and gusts add more, so a plan that grazes a
@@ -115,11 +129,40 @@ fn clearance_m(scene: &Scene, p: &Vec3) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Every stream's guards: the link, the geofence (now and predicted), and the trackers of the
+/// subjects filmed.
+fn guards(
+    session: &Arc<Session>,
+    fence: &crate::core::flight::profile::Geofence,
+    hub: Option<&Arc<TrackingHub>>,
+    roles: &[String],
+) -> Guard {
+    let mut all = vec![
+        link_guard(session.clone()),
+        fence_guard(session.clone(), fence.clone(), FENCE_HORIZON_S),
+    ];
+    if let Some(hub) = hub {
+        all.push(tracker_guard(hub.clone(), roles.to_vec()));
+    }
+    all_of(all)
+}
+
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
-    let mut planning_scene = scene.clone();
-    for s in &mut planning_scene.subjects {
-        s.d_min_m += FLIGHT_MARGIN_M;
+    let field = args.config.as_deref().map(load_field_config).transpose()?;
+    let hub = match &field {
+        Some(f) => Some(Arc::new(
+            TrackingHub::start(f.trackers.clone(), None)
+                .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?,
+        )),
+        None => None,
+    };
+    let roles = hub
+        .as_deref()
+        .map_or_else(Vec::new, |h| subjects::tracked_roles(&scene, h));
+    if let Some(hub) = &hub {
+        eprintln!("fly: waiting for the trackers of {}", roles.join(", "));
+        subjects::wait_for_trackers(hub, &roles, CONNECT_TIMEOUT)?;
     }
     let profile = load_vehicle(
         &args
@@ -136,24 +179,30 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         })
     };
     let default_primary = args.primary.as_ref().map(subject).transpose()?;
-    let side = session_side(&planning_scene).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
-    let shots = args
+    let primaries = args
         .to
         .iter()
-        .map(|(shot, name)| {
-            let primary = match name {
-                Some(n) => Some(subject(n)?),
-                None => default_primary,
-            };
-            let request = ShotRequest {
-                shot: *shot,
-                primary,
-                side: Some(side),
-            };
-            compose(&planning_scene, library, &request)
-                .map_err(|e| CliError::NoSafeResult(format!("no {} shot: {e}", shot.as_str())))
+        .map(|(_, name)| match name {
+            Some(n) => subject(n).map(Some),
+            None => Ok(default_primary),
         })
         .collect::<Result<Vec<_>, _>>()?;
+    // Each shot is composed from the scene as it is when its move starts.
+    let compose_shot = |k: usize| {
+        let planning_scene = subjects::planning_scene(&scene, hub.as_ref(), FLIGHT_MARGIN_M)?;
+        let side =
+            session_side(&planning_scene).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
+        let shot_type = args.to[k].0;
+        let request = ShotRequest {
+            shot: shot_type,
+            primary: primaries[k],
+            side: Some(side),
+        };
+        let shot = compose(&planning_scene, library, &request)
+            .map_err(|e| CliError::NoSafeResult(format!("no {} shot: {e}", shot_type.as_str())))?;
+        Ok::<_, CliError>((planning_scene, side, shot))
+    };
+    let first_shot = compose_shot(0)?.2;
     let signing = match &args.signing_key {
         Some(path) => Some(Signing {
             key: load_key(path).map_err(CliError::BadInput)?,
@@ -181,7 +230,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             let gcs = session.local_addr().expect("a UDP link has an address");
             let mut config = SoloConfig::with_gcs(gcs);
             config.home = crate::sim::solo::DEFAULT_HOME;
-            let first = shots[0].pose.look_from_m;
+            let first = first_shot.pose.look_from_m;
             config.start_m = Vec3::new(first.x, first.y, 0.0);
             config.profile = profile.clone();
             Some(SoloServer::spawn(config).map_err(|e| CliError::BadInput(e.to_string()))?)
@@ -206,14 +255,15 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     // The ENU origin: the field's base station (the simulated Solo's boot origin), or with no
     // field configuration the vehicle's home. Home moves when the vehicle arms, so the frame
     // is read again before every move.
-    let base = match (&args.base, &args.vehicle) {
-        (Some(b), _) => Some(GeodeticOrigin {
+    let base = match (&args.base, &field, &args.vehicle) {
+        (Some(b), _, _) => Some(GeodeticOrigin {
             lat_deg: b[0],
             lon_deg: b[1],
             height_m: b[2],
         }),
-        (None, Some(_)) => None,
-        (None, None) => Some(crate::sim::solo::DEFAULT_HOME),
+        (None, Some(f), _) => Some(f.base),
+        (None, None, Some(_)) => None,
+        (None, None, None) => Some(crate::sim::solo::DEFAULT_HOME),
     };
     let world_now = || {
         let home = session.state().home.expect("checked").value;
@@ -262,7 +312,10 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     let mut min_clearance = f64::INFINITY;
     let mut abort_confirm_ms: Option<f64> = None;
     let mut transitions = 0;
-    for ((shot_type, _), shot) in args.to.iter().zip(&shots) {
+    for (k, (shot_type, _)) in args.to.iter().enumerate() {
+        let (planning_scene, side, shot) = compose_shot(k)?;
+        // The subjects as tracked now, without the flight margin: what clearance is measured to.
+        let filmed = subjects::planning_scene(&scene, hub.as_ref(), 0.0)?;
         let world = world_now();
         let mut from = current_pose(&session, &world, &scene)
             .ok_or_else(|| CliError::NoSafeResult("the vehicle's pose is unknown".into()))?;
@@ -296,14 +349,21 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             session.clone(),
             plan.trajectory.clone(),
             StreamSettings { world, gimbal },
-            Some(link_guard(
-                session.clone(),
-                profile.geofence.max_altitude_m,
-                profile.geofence.max_distance_m,
-            )),
+            Some(guards(&session, &profile.geofence, hub.as_ref(), &roles)),
         )
         .map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
+        let mut next_progress = Instant::now() + PROGRESS_EVERY;
         while !stream.is_finished() {
+            if Instant::now() >= next_progress {
+                next_progress += PROGRESS_EVERY;
+                let p = stream.progress();
+                if let Some(error) = p.tracking_error_m {
+                    eprintln!(
+                        "fly: {}/{} setpoints, tracking error {error:.2} m (rms {:.2} m)",
+                        p.sent, p.planned, p.tracking_rms_m
+                    );
+                }
+            }
             if interrupted.load(Ordering::SeqCst) {
                 let took = abort_and_hold(&session, Some(&stream.abort_handle()), BRAKE_TIMEOUT)
                     .map_err(fail)?;
@@ -311,7 +371,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                 break;
             }
             if let Some(pose) = current_pose(&session, &world, &scene) {
-                min_clearance = min_clearance.min(clearance_m(&scene, &pose.look_from_m));
+                min_clearance = min_clearance.min(clearance_m(&filmed, &pose.look_from_m));
             }
             std::thread::sleep(Duration::from_millis(20));
         }
