@@ -27,7 +27,8 @@
 //! (a path can cross a sphere and end beyond it) and it is what the vehicle actually flies. Its
 //! clearance `c` is the least distance from any point of it to any sphere's surface: the drift is
 //! walked as chords, each allowed the most a parabola strays from its chord, `|a| h^2 / 8` for a
-//! chord of duration `h` (short enough to keep that under [`SAG_TOLERANCE_M`], up to
+//! chord of duration `h` (short enough to keep that under [`SAG_TOLERANCE_M`], half a
+//! millimetre, up to
 //! [`MAX_CHORDS`], for a sphere the drift could come within [`NEAR_M`] of; [`FAR_CHORDS`] for
 //! the others), so `c` errs low by at most that much, and is exact with no acceleration. The
 //! usage is `r / (r + c)`, with `r = |v| T_g + |a| T_g^2 / 2 + |w|^2 / (2 a_b)` the excursion's
@@ -58,16 +59,17 @@ use crate::core::transition::blend::BlendSubject;
 
 /// The most the drift's chords may stray from the parabola they stand for near a sphere, metres
 /// (while [`MAX_CHORDS`] allows).
-pub const SAG_TOLERANCE_M: f64 = 1e-4;
+pub const SAG_TOLERANCE_M: f64 = 5e-4;
 /// The most chords one drift is walked in.
-pub const MAX_CHORDS: usize = 64;
+pub const MAX_CHORDS: usize = 32;
 /// How many chords walk a drift past a sphere it cannot come within [`NEAR_M`] of.
 pub const FAR_CHORDS: usize = 8;
 /// A sphere whose surface is farther than the drift's reach plus this from the setpoint is far:
 /// the drift clears it by at least this much, so its few chords' larger sag decides nothing.
 pub const NEAR_M: f64 = 0.1;
-/// Relative precision of a bisected shortest safe duration.
-const DURATION_PRECISION: f64 = 1e-9;
+/// Relative precision of a bisected shortest safe duration (the duration search itself works to
+/// 0.5%).
+const DURATION_PRECISION: f64 = 1e-6;
 /// Past this no sample is made safe by slowing down, seconds.
 const LONGEST_DURATION_S: f64 = 1e6;
 
@@ -209,13 +211,28 @@ impl Excursion {
 
     /// `r / (r + c)`: at most 1 exactly when the excursion stays outside every sphere. 0 at
     /// rest or with no spheres; infinite when it reaches deeper into a sphere than its reach;
-    /// NaN reads as infinite.
+    /// NaN reads as infinite. Spheres at least `2 r` away count with the lower bound `gap - r`
+    /// on their clearance (so below 1/2 the figure may read a little high).
     pub fn usage(&self, subjects: &[BlendSubject]) -> f64 {
         let reach = self.reach_m();
         if reach == 0.0 {
             return 0.0;
         }
-        let clearance = self.clearance_m(subjects);
+        // A sphere at least twice the reach away is cleared by at least the reach: its
+        // clearance is bounded below by the gap less the reach, without walking the drift. That
+        // keeps the usage under 1/2 and errs high there only; the rule's boundary (1) is always
+        // walked.
+        let clearance = subjects
+            .iter()
+            .map(|subject| {
+                let gap = (self.setpoint.position_m - subject.position_m).norm() - subject.d_min_m;
+                if gap >= 2.0 * reach {
+                    gap - reach
+                } else {
+                    self.clearance_to_m(subject)
+                }
+            })
+            .fold(f64::INFINITY, |a, b| if b.is_nan() { b } else { a.min(b) });
         if clearance == f64::INFINITY {
             return 0.0;
         }
@@ -272,8 +289,8 @@ pub fn link_loss_usage(setpoint: &Setpoint, link: &LinkProfile, subjects: &[Blen
 ///
 /// With no acceleration, the straight excursion of length `s(T)` keeps out of the spheres while
 /// `s` is at most the free run `F` along its ray: the root of
-/// `F T^2 - v_1 T_g T - v_1^2 / (2 a_b) = 0`. With one, a bisection to a relative 1e-9 from the
-/// first doubling of `at_least_s` that keeps the rule.
+/// `F T^2 - v_1 T_g T - v_1^2 / (2 a_b) = 0`. With one, a bisection from the
+/// first doubling of `at_least_s` that keeps the rule, to a relative 1e-6.
 pub fn shortest_safe_duration_s(
     at_one_second: &Setpoint,
     link: &LinkProfile,

@@ -16,7 +16,7 @@
 //! depend only on the path (gimbal pitch range, geofence) hold at every `T` or at none: they are
 //! checked first and reported with where they fail.
 
-use crate::core::flight::link_loss::{Setpoint, shortest_safe_duration_s};
+use crate::core::flight::link_loss::{Setpoint, link_loss_usage, shortest_safe_duration_s};
 use crate::core::flight::{LIMIT_COUNT, Limit, VehicleProfile, limit_usage};
 use crate::core::timing::trajectory::{CameraMove, MoveGeometry, TrajectorySample};
 use crate::core::transition::blend::BlendSubject;
@@ -272,16 +272,32 @@ fn shortest(
             }
         }
     }
-    // Only the samples whose excursion the bound so far does not already keep clear search.
-    for s in at_one_second {
-        let needed = shortest_safe_duration_s(
-            &setpoint_at_one_second(s, 1.0),
-            &checks.profile.link,
-            checks.subjects,
-            bound.0,
-        );
-        if needed > bound.0 {
-            bound = (needed, Some(Limit::LinkLossRestPoint));
+    // The link-loss rule: while some sample's excursion breaks it at the bound so far, the worst
+    // of them (most over at the bound) searches for its own shortest safe duration, which
+    // becomes the bound. Usually one or two searches, not one per sample.
+    let setpoints: Vec<Setpoint> = at_one_second
+        .iter()
+        .map(|s| setpoint_at_one_second(s, 1.0))
+        .collect();
+    loop {
+        let worst = setpoints
+            .iter()
+            .map(|s| {
+                let usage =
+                    link_loss_usage(&s.slowed(bound.0), &checks.profile.link, checks.subjects);
+                (s, if usage.is_nan() { f64::INFINITY } else { usage })
+            })
+            .filter(|(_, usage)| *usage > 1.0)
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        let Some((s, _)) = worst else { break };
+        let needed = shortest_safe_duration_s(s, &checks.profile.link, checks.subjects, bound.0);
+        if needed.is_nan() || needed <= bound.0 {
+            // No progress (rounding at the boundary): the bisection below takes it from here.
+            break;
+        }
+        bound = (needed, Some(Limit::LinkLossRestPoint));
+        if needed > LONGEST_DURATION_S {
+            break;
         }
     }
     if let (t, Some(limit)) = bound {
