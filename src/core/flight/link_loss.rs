@@ -25,12 +25,12 @@
 //!
 //! The rule checks the whole excursion against every sphere, not just its end: that is stronger
 //! (a path can cross a sphere and end beyond it) and it is what the vehicle actually flies. Its
-//! clearance `c` is the least distance from any point of it to any sphere's surface: the drift is
+//! clearance `c` is the least distance from any point of it to any sphere's surface. The drift is
 //! walked as chords, each allowed the most a parabola strays from its chord, `|a| h^2 / 8` for a
-//! chord of duration `h` (short enough to keep that under [`SAG_TOLERANCE_M`], half a
-//! millimetre, up to
-//! [`MAX_CHORDS`], for a sphere the drift could come within [`NEAR_M`] of; [`FAR_CHORDS`] for
-//! the others), so `c` errs low by at most that much, and is exact with no acceleration. The
+//! chord of duration `h`: first [`FAR_CHORDS`] of them; then, where their sag is more than
+//! [`COARSE_SHARE`] of the clearance they find, chords short enough to keep it under
+//! [`SAG_TOLERANCE_M`] (half a millimetre), up to [`MAX_CHORDS`]. So `c` errs low by at most that
+//! much, and is exact with no acceleration. The
 //! usage is `r / (r + c)`, with `r = |v| T_g + |a| T_g^2 / 2 + |w|^2 / (2 a_b)` the excursion's
 //! reach (the length of a straight one): 1 where the excursion just touches a sphere, below 1
 //! when it clears every sphere, above 1 (or infinite) when it enters one. It is continuous in the
@@ -62,11 +62,11 @@ use crate::core::transition::blend::BlendSubject;
 pub const SAG_TOLERANCE_M: f64 = 5e-4;
 /// The most chords one drift is walked in.
 pub const MAX_CHORDS: usize = 32;
-/// How many chords walk a drift past a sphere it cannot come within [`NEAR_M`] of.
+/// How many chords the first walk of a drift takes.
 pub const FAR_CHORDS: usize = 8;
-/// A sphere whose surface is farther than the drift's reach plus this from the setpoint is far:
-/// the drift clears it by at least this much, so its few chords' larger sag decides nothing.
-pub const NEAR_M: f64 = 0.1;
+/// The first walk stands when its sag is at most this share of the clearance it finds (or
+/// within the tolerance): its figure is then within 1% of the finer one.
+pub const COARSE_SHARE: f64 = 0.01;
 /// Relative precision of a bisected shortest safe duration (the duration search itself works to
 /// 0.5%).
 const DURATION_PRECISION: f64 = 1e-6;
@@ -174,31 +174,39 @@ impl Excursion {
     /// (in chords, less their sag) and its stop to the sphere's surface, metres; negative when
     /// it enters the sphere, NaN when anything is NaN.
     pub fn clearance_to_m(&self, subject: &BlendSubject) -> f64 {
-        let c = &subject.position_m;
-        let r = subject.d_min_m;
-        let gap = (self.setpoint.position_m - c).norm() - r;
-        let far = gap > self.drift_reach_m() + NEAR_M;
-        // (NaN is not far: it is walked, and reads NaN.)
-        let (chords, sag) = if far {
-            self.chords(SAG_TOLERANCE_M, FAR_CHORDS)
+        let stop = segment_distance_m(
+            &self.drift_end_m(),
+            &self.rest_point_m(),
+            &subject.position_m,
+        ) - subject.d_min_m;
+        // A first walk in a few chords; where their sag is a large part of what they clear,
+        // again in chords within the tolerance.
+        let (chords, sag) = self.chords(SAG_TOLERANCE_M, FAR_CHORDS);
+        let mut drift = self.drift_clearance_m(subject, chords, sag);
+        let coarse_enough = sag <= SAG_TOLERANCE_M || sag <= COARSE_SHARE * (drift + sag);
+        if !coarse_enough {
+            let (chords, sag) = self.chords(SAG_TOLERANCE_M, MAX_CHORDS);
+            drift = self.drift_clearance_m(subject, chords, sag);
+        }
+        if drift.is_nan() || stop.is_nan() {
+            f64::NAN
         } else {
-            self.chords(SAG_TOLERANCE_M, MAX_CHORDS)
-        };
+            drift.min(stop)
+        }
+    }
+
+    /// The least distance from the drift, walked in `chords` chords that stray at most `sag_m`,
+    /// to the surface of `subject`'s sphere, less the sag.
+    fn drift_clearance_m(&self, subject: &BlendSubject, chords: usize, sag_m: f64) -> f64 {
         let h = self.timeout_s / chords as f64;
         let mut least = f64::INFINITY;
         let mut from = self.setpoint.position_m;
         for k in 1..=chords {
             let to = self.drift_at_m(k as f64 * h);
-            least = least.min(segment_distance_m(&from, &to, c) - r - sag);
+            least = least.min(segment_distance_m(&from, &to, &subject.position_m));
             from = to;
         }
-        let stop = segment_distance_m(&from, &self.rest_point_m(), c) - r;
-        let least = least.min(stop);
-        if sag.is_nan() || stop.is_nan() {
-            f64::NAN
-        } else {
-            least
-        }
+        least - subject.d_min_m - sag_m
     }
 
     /// The least of [`Excursion::clearance_to_m`] over `subjects` (infinite with none).
@@ -431,7 +439,7 @@ mod tests {
             - above.d_min_m;
         let c = e.clearance_to_m(&above);
         assert!(
-            c <= truth + 1e-9 && truth - c < 2.0 * SAG_TOLERANCE_M,
+            c <= truth + 1e-9 && truth - c <= COARSE_SHARE * truth + SAG_TOLERANCE_M,
             "{c} vs {truth}"
         );
         assert!(truth < 0.5 && truth > 0.4, "{truth}");

@@ -143,12 +143,41 @@ fn peaks(samples: &[TrajectorySample], checks: Checks) -> Vec<(Limit, f64)> {
     peak
 }
 
+/// [`path_limits`] and then [`peaks`] over the same samples, each sample's usage computed once.
+fn checked_peaks(
+    samples: &[TrajectorySample],
+    duration_s: f64,
+    checks: Checks,
+) -> Result<Vec<(Limit, f64)>, TimingError> {
+    let mut peak: Vec<(Limit, f64)> = Limit::ALL.iter().map(|l| (*l, 0.0)).collect();
+    for s in samples {
+        for (slot, (limit, usage)) in peak.iter_mut().zip(checks.usage(s)) {
+            if !limit.scales_with_time() && exceeds(usage, 1.0 + PATH_LIMIT_TOLERANCE) {
+                return Err(TimingError::PathLimit {
+                    limit,
+                    percent: 100.0 * s.t_s / duration_s,
+                    usage,
+                });
+            }
+            if exceeds(usage, slot.1) {
+                slot.1 = usage;
+            }
+        }
+    }
+    Ok(peak)
+}
+
 /// The first sample (of a move lasting `duration_s`) that breaks a limit no duration changes.
 fn path_limits(
     samples: &[TrajectorySample],
     duration_s: f64,
     checks: Checks,
 ) -> Result<(), TimingError> {
+    // The link-loss rule scales with time: these checks need no spheres.
+    let checks = Checks {
+        subjects: &[],
+        ..checks
+    };
     for s in samples {
         for (limit, usage) in checks.usage(s) {
             if !limit.scales_with_time() && exceeds(usage, 1.0 + PATH_LIMIT_TOLERANCE) {
@@ -385,8 +414,7 @@ pub fn time_move_around(
     // sample that happened to land on a sharp peak need not set the duration.
     loop {
         let fastest = sample(mv, shortest_s, rate_hz, profile);
-        path_limits(&fastest, shortest_s, checks)?;
-        let fastest_usage = peaks(&fastest, checks);
+        let fastest_usage = checked_peaks(&fastest, shortest_s, checks)?;
         if !keeps_scaled(&fastest_usage) {
             if shortest_s >= LONGEST_DURATION_S {
                 return Err(TimingError::TooSlow {
@@ -401,13 +429,13 @@ pub fn time_move_around(
             continue;
         }
         let duration_s = shortest_s * profile.pace_factor;
-        let samples = if profile.pace_factor == 1.0 {
-            fastest
+        let (samples, peak_usage) = if profile.pace_factor == 1.0 {
+            (fastest, fastest_usage)
         } else {
-            sample(mv, duration_s, rate_hz, profile)
+            let samples = sample(mv, duration_s, rate_hz, profile);
+            let usage = checked_peaks(&samples, duration_s, checks)?;
+            (samples, usage)
         };
-        path_limits(&samples, duration_s, checks)?;
-        let peak_usage = peaks(&samples, checks);
         if !keeps_scaled(&peak_usage) && duration_s > LONGEST_DURATION_S {
             return Err(TimingError::TooSlow {
                 limit: worst_of(&peak_usage),
