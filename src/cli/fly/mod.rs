@@ -9,7 +9,10 @@
 //! lost, the vehicle is outside the geofence or predicted to be within a second, or a tracked
 //! subject's tracker goes stale; the tracking error is printed once a second.
 
+mod pose;
 mod subjects;
+
+use pose::{clearance_m, current_pose};
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -23,7 +26,6 @@ use serde_json::json;
 use crate::cli::CliError;
 use crate::core::flight::profile::GimbalProtocol;
 use crate::core::geometry::Vec3;
-use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::{PlanSettings, plan_move};
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
 use crate::core::transition::solver::BlendWorkspace;
@@ -94,41 +96,6 @@ const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 /// sphere would be flown a little inside it.
 pub const FLIGHT_MARGIN_M: f64 = 0.3;
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
-/// Distance from the camera to its look-at point when the vehicle's own pose starts a move.
-const LOOK_DISTANCE_M: f64 = 5.0;
-
-/// The vehicle's current camera pose in the world frame.
-fn current_pose(session: &Session, world: &WorldFrame, scene: &Scene) -> Option<CameraPose> {
-    let state = session.state();
-    let p = state.position?.value;
-    let mut from = world
-        .origin
-        .enu_m(p.lat_deg, p.lon_deg, world.origin.height_m);
-    from.z = world.home_m.z + p.relative_alt_m;
-    let yaw_ned = state.attitude.map_or(0.0, |a| a.value.yaw_rad);
-    let yaw_enu = std::f64::consts::FRAC_PI_2 - yaw_ned;
-    let pitch = state.gimbal_pitch_rad.map_or(0.0, |g| g.value);
-    let dir = Vec3::new(
-        pitch.cos() * yaw_enu.cos(),
-        pitch.cos() * yaw_enu.sin(),
-        pitch.sin(),
-    );
-    Some(CameraPose {
-        look_from_m: from,
-        look_at_m: from + dir * LOOK_DISTANCE_M,
-        fov_rad: scene.camera.fov_max_rad,
-    })
-}
-
-/// Closest approach of `p` to any safety sphere (distance minus d_min), metres.
-fn clearance_m(scene: &Scene, p: &Vec3) -> f64 {
-    scene
-        .subjects
-        .iter()
-        .map(|s| (p - s.position_m).norm() - s.d_min_m)
-        .fold(f64::INFINITY, f64::min)
-}
-
 /// Every stream's guards: the link, the geofence (now and predicted), and the trackers of the
 /// subjects filmed.
 fn guards(
