@@ -10,15 +10,19 @@
 //! | [`link`] | the vehicle link: connection strings and sockets, MAVLink framing with counts, `.tlog` records, the vehicle's state, setpoints, the session (heartbeat, commands retried until acknowledged, modes confirmed, parameters), steady-rate streaming with live progress, its guards (lost link, geofence now or predicted, stale trackers), abort-and-hold, signing | `mavlink`, `core`, `tracking` (the ENU origin, tracker snapshots) |
 //! | [`sim`] | simulated field hardware on loopback: Piksi trackers (a pure seeded SBP generator with motion scripts, the paper's Table 1 noise and ground truth; a paced UDP emitter thread with run-time control of fix, loss, delay and target) and the Solo (ArduCopter modes, shaping and control, telemetry, a MAVLink UDP server) | `tracking`, `core`, `sbp`, `mavlink`, `rand` |
 //! | [`report`] | the paper's evaluations reproduced in simulation on the product's own paths: tracking (Table 1's stationary and loop-closure trials, the world- and screen-space error of shots planned from RTK and conventional estimates), as markdown and CSV tables and PNG plots | `sim`, `tracking`, `core`, `plotters` |
+//! | [`director`] | the director's session without the UI, shared by `fly` and the console: the flight margin, planning around tracked subjects, the built-in simulated field, and the worker thread that composes shots, plans previews, flies them with their guards and runs take-off, landing and RTL, publishing wait-free snapshots; abort-and-hold that never waits for it | `link`, `tracking`, `sim`, `core`, `files` |
+//! | [`console`] | the egui/eframe director console: panels, shot buttons, preview and fly, the key map (abort always live), confirmations, status lines, the top-down map | `director`, `egui`, `eframe` |
 //! | [`cli`] | the `cinepilot` subcommands and their output formats (DESIGN section 7) | everything above |
 //!
 //! Dependencies point one way: `core` uses nothing else in the crate; adapters (`files`,
 //! `tracking`, `link`) use `core`; `sim` and `report` use the adapters; `cli` drives them all.
-//! `main.rs` only parses arguments and is the one place errors become exit codes. The console
-//! joins the same map, reading snapshots and sending commands.
+//! `director` runs the adapters for a flight, `console` draws it, and `cli` drives them all.
+//! `main.rs` only parses arguments and is the one place errors become exit codes.
 
 pub mod cli;
+pub mod console;
 pub mod core;
+pub mod director;
 pub mod files;
 pub mod link;
 pub mod report;

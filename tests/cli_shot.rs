@@ -596,8 +596,8 @@ fn toml_and_json_scenes_give_identical_output() {
 }
 
 #[test]
-fn no_subcommand_prints_a_table_of_every_shot() {
-    let out = cinepilot(&[]);
+fn the_table_subcommand_prints_a_table_of_every_shot() {
+    let out = cinepilot(&["table"]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     for shot in SHOT_TYPES {

@@ -5,6 +5,7 @@
 //! `files`, calls the pure `core`, and writes to the given writer, so tests can run it in-process
 //! as well as through the real binary.
 
+mod console;
 mod fly;
 mod report;
 mod shot;
@@ -20,6 +21,7 @@ use clap::{Parser, Subcommand};
 
 use crate::files::{FileError, default_shots_path, load_shot_library};
 
+pub use console::ConsoleArgs;
 pub use fly::FlyArgs;
 pub use report::{ReportArgs, ReportKind};
 pub use shot::ShotArgs;
@@ -29,8 +31,8 @@ pub use transition::TransitionArgs;
 
 /// Director console for autonomous drone cinematography.
 ///
-/// With no subcommand, composes every canonical shot of the bundled dance-duet scene and prints
-/// a table of poses, crops and clearances.
+/// With no subcommand, opens the director console on the built-in simulator (simulated Solo and
+/// Piksi trackers on 127.0.0.1).
 #[derive(Debug, Parser)]
 #[command(name = "cinepilot", version, about)]
 pub struct Args {
@@ -43,6 +45,11 @@ pub struct Args {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Open the director console on the built-in simulator (the default).
+    Console(ConsoleArgs),
+    /// Compose every canonical shot of the bundled dance-duet scene and print a table of poses,
+    /// crops and clearances.
+    Table,
     /// Compose a canonical shot (or every shot, with --all) of a scene.
     Shot(ShotArgs),
     /// Solve one blend problem (--problem), or plan a timed shot-to-shot transition (--scene
@@ -91,7 +98,7 @@ impl From<FileError> for CliError {
     }
 }
 
-/// The scene `cargo run --release` composes when no subcommand is given.
+/// The bundled scene: what `cinepilot table` composes and the console's simulator stands up.
 pub fn bundled_scene_path() -> PathBuf {
     default_shots_path()
         .with_file_name("scenes")
@@ -109,6 +116,8 @@ pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
         Some(Command::Sim(s)) => sim::run(&s, out),
         Some(Command::Fly(f)) => fly::run(&f, &library, out),
         Some(Command::Report(r)) => report::run(&r, &library, out),
-        None => table::run_bundled(&bundled_scene_path(), &library, out),
+        Some(Command::Table) => table::run_bundled(&bundled_scene_path(), &library, out),
+        Some(Command::Console(c)) => console::run(&c, &library),
+        None => console::run(&ConsoleArgs::default(), &library),
     }
 }

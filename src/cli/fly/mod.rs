@@ -9,10 +9,8 @@
 //! lost, the vehicle is outside the geofence or predicted to be within a second, or a tracked
 //! subject's tracker goes stale; the tracking error is printed once a second.
 
-mod pose;
-mod subjects;
-
-use pose::{clearance_m, current_pose};
+use crate::director::pose::{clearance_m, current_pose};
+use crate::director::{FLIGHT_MARGIN_M, flight_plan_settings, subjects};
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -26,7 +24,7 @@ use serde_json::json;
 use crate::cli::CliError;
 use crate::core::flight::profile::GimbalProtocol;
 use crate::core::geometry::Vec3;
-use crate::core::plan::{PlanSettings, plan_move};
+use crate::core::plan::plan_move;
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
 use crate::core::transition::solver::BlendWorkspace;
 use crate::files::{default_vehicle_path, load_field_config, load_scene, load_vehicle};
@@ -90,11 +88,7 @@ fn parse_target(s: &str) -> Result<(ShotType, Option<String>), String> {
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
 /// How often the tracking error is printed while a transition streams.
 const PROGRESS_EVERY: Duration = Duration::from_secs(1);
-/// Shots and plans keep this much further from every subject than its d_min, metres: the
-/// vehicle follows its setpoints to within centimetres in calm air (0.1 m with acceleration
-/// feed-forward, as measured on ArduCopter SITL) and gusts add more, so a plan that grazes a
-/// sphere would be flown a little inside it.
-pub const FLIGHT_MARGIN_M: f64 = 0.3;
+
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
 /// Every stream's guards: the link, the geofence (now and predicted), and the trackers of the
 /// subjects filmed.
@@ -129,7 +123,8 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         .map_or_else(Vec::new, |h| subjects::tracked_roles(&scene, h));
     if let Some(hub) = &hub {
         eprintln!("fly: waiting for the trackers of {}", roles.join(", "));
-        subjects::wait_for_trackers(hub, &roles, CONNECT_TIMEOUT)?;
+        subjects::wait_for_trackers(hub, &roles, CONNECT_TIMEOUT)
+            .map_err(CliError::NoSafeResult)?;
     }
     let profile = load_vehicle(
         &args
@@ -156,7 +151,8 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         .collect::<Result<Vec<_>, _>>()?;
     // Each shot is composed from the scene as it is when its move starts.
     let compose_shot = |k: usize| {
-        let planning_scene = subjects::planning_scene(&scene, hub.as_ref(), FLIGHT_MARGIN_M)?;
+        let planning_scene = subjects::planning_scene(&scene, hub.as_ref(), FLIGHT_MARGIN_M)
+            .map_err(CliError::NoSafeResult)?;
         let side =
             session_side(&planning_scene).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
         let shot_type = args.to[k].0;
@@ -268,12 +264,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
         GimbalProtocol::MountControl => GimbalCommand::MountControl,
     };
-    let plan_settings = PlanSettings {
-        rate_hz: profile.link.setpoint_rate_hz,
-        // The drift-and-brake point must stay out of the true spheres, not the grown ones.
-        rest_point_allowance_m: FLIGHT_MARGIN_M,
-        ..PlanSettings::default()
-    };
+    let plan_settings = flight_plan_settings(&profile);
     let mut workspace = BlendWorkspace::default();
     let (mut squared, mut compared, mut worst, mut jitter_p99_ms) = (0.0, 0usize, 0.0f64, 0.0f64);
     let mut min_clearance = f64::INFINITY;
@@ -282,7 +273,8 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     for (k, (shot_type, _)) in args.to.iter().enumerate() {
         let (planning_scene, side, shot) = compose_shot(k)?;
         // The subjects as tracked now, without the flight margin: what clearance is measured to.
-        let filmed = subjects::planning_scene(&scene, hub.as_ref(), 0.0)?;
+        let filmed =
+            subjects::planning_scene(&scene, hub.as_ref(), 0.0).map_err(CliError::NoSafeResult)?;
         let world = world_now();
         let mut from = current_pose(&session, &world, &scene)
             .ok_or_else(|| CliError::NoSafeResult("the vehicle's pose is unknown".into()))?;

@@ -1,11 +1,10 @@
-//! The subjects `fly` plans around: the scene's, or with a field configuration each one moved
+//! The subjects a flight plans around (for `fly` and the console): the scene's, or with a field configuration each one moved
 //! to where its tracker says it is (its sphere grown by the tracker's uncertainty), and every
 //! sphere grown by the flight margin.
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::cli::CliError;
 use crate::core::model::Scene;
 use crate::tracking::{TrackingHub, tracked_subject};
 
@@ -25,7 +24,7 @@ pub fn wait_for_trackers(
     hub: &TrackingHub,
     roles: &[String],
     timeout: Duration,
-) -> Result<(), CliError> {
+) -> Result<(), String> {
     let deadline = Instant::now() + timeout;
     loop {
         let now = Instant::now();
@@ -39,11 +38,11 @@ pub fn wait_for_trackers(
             return Ok(());
         }
         if now > deadline {
-            return Err(CliError::NoSafeResult(format!(
+            return Err(format!(
                 "no fresh RTK state from the tracker of {} in {} s",
                 waiting.join(", "),
                 timeout.as_secs()
-            )));
+            ));
         }
         std::thread::sleep(Duration::from_millis(20));
     }
@@ -55,7 +54,7 @@ pub fn planning_scene(
     scene: &Scene,
     hub: Option<&Arc<TrackingHub>>,
     margin_m: f64,
-) -> Result<Scene, CliError> {
+) -> Result<Scene, String> {
     let mut planning = scene.clone();
     if let Some(hub) = hub {
         let now = Instant::now();
@@ -70,10 +69,10 @@ pub fn planning_scene(
             match (&snapshot.state, snapshot.is_stale(now)) {
                 (Some(state), false) => *subject = tracked_subject(subject, state),
                 _ => {
-                    return Err(CliError::NoSafeResult(format!(
+                    return Err(format!(
                         "the tracker of {} is stale: no move is planned around it",
                         snapshot.name
-                    )));
+                    ));
                 }
             }
         }

@@ -1,0 +1,85 @@
+//! The built-in simulated field: the simulated Solo and one simulated RTK Piksi per subject,
+//! swaying where the scene puts it, all on 127.0.0.1, reached through the real MAVLink and SBP
+//! adapters like real hardware.
+
+use std::net::{SocketAddr, UdpSocket};
+
+use crate::core::geometry::Vec3;
+use crate::core::model::Scene;
+use crate::sim::piksi::{LinkImpairment, Motion, MotionScript, NoiseProfile};
+use crate::sim::solo::DEFAULT_HOME;
+use crate::sim::{PiksiConfig, PiksiEmitter, SimPiksi, SoloConfig, SoloServer};
+use crate::tracking::{GeodeticOrigin, Source, TrackerSettings, TrackerSpec};
+
+/// The first SBP sender id of the simulated trackers (one per subject, in scene order).
+const FIRST_SENDER: u16 = 2001;
+
+/// The simulated hardware, running until dropped.
+pub struct SimulatedField {
+    pub vehicle: SoloServer,
+    pub trackers: Vec<PiksiEmitter>,
+    /// What the tracking service must listen to, one per subject.
+    pub specs: Vec<TrackerSpec>,
+    /// The ENU origin: the simulated base station, also the Solo's boot origin.
+    pub origin: GeodeticOrigin,
+}
+
+/// A loopback UDP port that was free a moment ago.
+fn free_port() -> std::io::Result<u16> {
+    Ok(UdpSocket::bind("127.0.0.1:0")?.local_addr()?.port())
+}
+
+impl SimulatedField {
+    /// Start the Solo (sending its telemetry to `gcs`, standing at `vehicle_start_m`) and a
+    /// tracker per subject of `scene`.
+    pub fn start(
+        scene: &Scene,
+        gcs: SocketAddr,
+        vehicle_start_m: Vec3,
+    ) -> std::io::Result<SimulatedField> {
+        let origin = DEFAULT_HOME;
+        let mut config = SoloConfig::with_gcs(gcs);
+        config.home = origin;
+        config.start_m = Vec3::new(vehicle_start_m.x, vehicle_start_m.y, 0.0);
+        let vehicle = SoloServer::spawn(config).map_err(std::io::Error::other)?;
+        let mut trackers = Vec::new();
+        let mut specs = Vec::new();
+        for (i, subject) in scene.subjects.iter().enumerate() {
+            let sender = FIRST_SENDER + i as u16;
+            let port = free_port()?;
+            let heading_rad = subject.gaze.y.atan2(subject.gaze.x);
+            let ground = Vec3::new(subject.position_m.x, subject.position_m.y, 0.0);
+            let piksi = PiksiConfig::new(
+                sender,
+                NoiseProfile::rtk(),
+                Motion::new(MotionScript::Swaying, ground, heading_rad),
+                origin,
+                u64::from(sender),
+            );
+            let mut settings = TrackerSettings::named(&subject.name);
+            settings.sender_id = Some(sender);
+            settings.origin = Some(origin);
+            settings.lever_arm_m = piksi.lever_arm_m;
+            settings.initial_yaw_rad = Some(heading_rad);
+            settings.heading_from_motion = false;
+            let source =
+                Source::parse(&format!("udp://127.0.0.1:{port}")).map_err(std::io::Error::other)?;
+            specs.push(TrackerSpec { settings, source });
+            let target: SocketAddr = ([127, 0, 0, 1], port).into();
+            let emitter = PiksiEmitter::spawn(
+                &subject.name,
+                SimPiksi::new(piksi),
+                target,
+                LinkImpairment::default(),
+            )
+            .map_err(std::io::Error::other)?;
+            trackers.push(emitter);
+        }
+        Ok(SimulatedField {
+            vehicle,
+            trackers,
+            specs,
+            origin,
+        })
+    }
+}

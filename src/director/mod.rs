@@ -1,0 +1,34 @@
+//! The director's session, without the UI: what `cinepilot fly` and the console both do.
+//!
+//! Owns: the flight margin and planning settings for flight, the planning scene around tracked
+//! subjects (`subjects`), the vehicle's camera pose (`pose`), the built-in simulated field
+//! (`field`: a simulated Solo and a simulated Piksi per subject on loopback), and the
+//! [`Director`] (`service`): a worker thread that composes the shots, plans previews, flies them
+//! with their guards and runs the director's explicit actions, publishing a wait-free
+//! [`Snapshot`] for the UI; abort-and-hold never waits for the worker.
+
+pub mod field;
+pub mod pose;
+pub mod service;
+pub mod subjects;
+
+pub use service::{Director, DirectorConfig, FlightState, Preview, ShotOption, Snapshot};
+
+use crate::core::flight::VehicleProfile;
+use crate::core::plan::PlanSettings;
+
+/// Shots and plans keep this much further from every subject than its d_min, metres: the
+/// vehicle follows its setpoints to within centimetres in calm air (0.1 m with acceleration
+/// feed-forward, as measured on ArduCopter SITL) and gusts add more, so a plan that grazes a
+/// sphere would be flown a little inside it.
+pub const FLIGHT_MARGIN_M: f64 = 0.3;
+
+/// Planning settings for flight: setpoints at the profile's rate, and the link-loss excursion
+/// kept out of the true spheres (the planning spheres are grown by [`FLIGHT_MARGIN_M`]).
+pub fn flight_plan_settings(profile: &VehicleProfile) -> PlanSettings {
+    PlanSettings {
+        rate_hz: profile.link.setpoint_rate_hz,
+        rest_point_allowance_m: FLIGHT_MARGIN_M,
+        ..PlanSettings::default()
+    }
+}

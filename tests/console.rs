@@ -1,0 +1,230 @@
+//! The director console driven through egui_kittest, on the built-in simulated field (the
+//! simulated Solo and a simulated Piksi per subject, over real MAVLink and SBP on 127.0.0.1):
+//! a shot button and its shortcut produce a preview, a shot that cannot be composed yet says
+//! why, take-off waits for its confirmation, Enter flies the preview (the vehicle moves), and
+//! Space during the transition puts the vehicle into BRAKE, where it holds.
+
+#[path = "support/temp_dir.rs"]
+mod temp_dir;
+
+use std::time::{Duration, Instant};
+
+use cinepilot::console::ConsoleApp;
+use cinepilot::director::{Director, DirectorConfig, FlightState};
+use cinepilot::files::{default_shots_path, default_vehicle_path, load_scene, load_shot_library};
+use cinepilot::link::CopterMode;
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+fn console(name: &str) -> (ConsoleApp, temp_dir::TempDir) {
+    let dir = temp_dir::TempDir::new("console", name);
+    let config = DirectorConfig {
+        scene: load_scene(&cinepilot::cli::bundled_scene_path()).expect("the bundled scene"),
+        library: load_shot_library(&default_shots_path()).expect("the shot library"),
+        profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
+        tlog_dir: dir.0.join("tlogs"),
+    };
+    let director = Director::start_simulated(config).expect("the simulated field starts");
+    (ConsoleApp::new(director), dir)
+}
+
+fn harness(app: ConsoleApp) -> Harness<'static, ConsoleApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .build_ui_state(|ui, app: &mut ConsoleApp| app.show(ui), app)
+}
+
+/// Step the UI (in real time: the director works on its own threads) until `done`.
+fn step_until(
+    harness: &mut Harness<'_, ConsoleApp>,
+    within: Duration,
+    what: &str,
+    mut done: impl FnMut(&ConsoleApp) -> bool,
+) {
+    let started = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            started.elapsed() < within,
+            "{what}: not within {within:?}; log {:#?}",
+            harness.state().director().snapshot().log
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    harness.step();
+}
+
+/// The vehicle's camera position as the console last saw it.
+fn camera_m(harness: &Harness<'_, ConsoleApp>) -> cinepilot::core::geometry::Vec3 {
+    let snapshot = harness.state().director().snapshot();
+    snapshot.camera.expect("the vehicle's pose").look_from_m
+}
+
+/// Connected, and every shot of the duet composed from the tracked subjects.
+fn ready(harness: &mut Harness<'_, ConsoleApp>) {
+    step_until(harness, Duration::from_secs(30), "shots composed", |app| {
+        let s = app.director().snapshot();
+        s.flight == FlightState::Idle
+            && s.camera.is_some()
+            && s.shots.iter().any(|o| o.pose.is_ok())
+    });
+}
+
+#[test]
+fn a_shot_button_and_its_shortcut_produce_a_preview() {
+    let (app, _dir) = console("preview");
+    let mut harness = harness(app);
+    ready(&mut harness);
+    harness.get_by_label("1  apex").click();
+    step_until(
+        &mut harness,
+        Duration::from_secs(10),
+        "apex preview",
+        |app| {
+            app.director()
+                .snapshot()
+                .preview
+                .as_ref()
+                .is_some_and(|p| p.label == "apex")
+        },
+    );
+    harness.get_by_label("Fly  (Enter)");
+    harness.get_by_label_contains("Preview: apex");
+    // The timeline plays the preview: the scrubber moves on.
+    // (The preview panel sizes itself over a frame or two before its buttons stay put.)
+    harness.run_steps(3);
+    harness.get_by_label("Play").click();
+    harness.run_steps(2);
+    harness.get_by_label("Pause");
+    // The shortcut for the second shot previews it too.
+    let second = harness.state().director().snapshot().shots[1].label.clone();
+    harness.key_press(Key::Num2);
+    step_until(
+        &mut harness,
+        Duration::from_secs(10),
+        "shortcut preview",
+        |app| {
+            app.director()
+                .snapshot()
+                .preview
+                .as_ref()
+                .is_some_and(|p| p.label == second)
+        },
+    );
+    let preview = harness
+        .state()
+        .director()
+        .snapshot()
+        .preview
+        .clone()
+        .expect("a preview");
+    assert!(preview.plan.trajectory.timing.duration_s > 0.0);
+    assert!(preview.plan.blend.min_clearance_m >= 0.0);
+}
+
+#[test]
+fn a_shot_that_cannot_be_composed_says_why() {
+    let (app, _dir) = console("disabled");
+    let mut harness = harness(app);
+    // Before the trackers have reported, no shot can be composed around them.
+    harness.step();
+    let snapshot = harness.state().director().snapshot();
+    if let Some(reason) = snapshot.shots.first().and_then(|o| o.pose.clone().err()) {
+        harness.get_by_label("1  apex").hover();
+        // The tooltip shows once the pointer has rested a moment.
+        harness.run_steps(90);
+        harness.get_by_label_contains(&reason);
+    } else {
+        // The shots are composed at the first tick: ask the director for one that is not.
+        let unavailable = snapshot.shots.iter().find(|o| o.pose.is_err());
+        assert!(
+            snapshot.shots.is_empty() || unavailable.is_none(),
+            "a shot without a reason"
+        );
+    }
+    // Once ready, every option either has a pose or names its reason.
+    ready(&mut harness);
+    for option in &harness.state().director().snapshot().shots {
+        if let Err(why) = &option.pose {
+            assert!(
+                !why.is_empty(),
+                "{} is disabled without a reason",
+                option.label
+            );
+        }
+    }
+}
+
+#[test]
+fn enter_flies_the_preview_and_space_holds_in_brake() {
+    let (app, _dir) = console("fly");
+    let mut harness = harness(app);
+    ready(&mut harness);
+    // Take-off waits for its confirmation.
+    harness.get_by_label("Take off…").click();
+    // (A window takes a frame to size itself before it shows.)
+    harness.run_steps(3);
+    assert_eq!(
+        harness.state().director().session().state().mode(),
+        Some(CopterMode::Stabilize),
+        "nothing happens before the confirmation"
+    );
+    harness.get_by_label("Confirm take off").click();
+    step_until(&mut harness, Duration::from_secs(60), "airborne", |app| {
+        let s = app.director().snapshot();
+        let up = s.camera.as_ref().is_some_and(|c| c.look_from_m.z > 2.5);
+        up && s.flight == FlightState::Idle
+    });
+    harness.get_by_label("1  apex").click();
+    step_until(
+        &mut harness,
+        Duration::from_secs(10),
+        "apex preview",
+        |app| app.director().snapshot().preview.is_some(),
+    );
+    let start = camera_m(&harness);
+    harness.key_press(Key::Enter);
+    step_until(&mut harness, Duration::from_secs(10), "moving", |app| {
+        let s = app.director().snapshot();
+        let moved = s
+            .camera
+            .as_ref()
+            .is_some_and(|c| (c.look_from_m - start).norm() > 0.5);
+        moved && matches!(s.flight, FlightState::Flying { .. })
+    });
+    harness.key_press(Key::Space);
+    step_until(
+        &mut harness,
+        Duration::from_secs(5),
+        "BRAKE confirmed",
+        |app| {
+            matches!(
+                app.director().snapshot().flight,
+                FlightState::Holding {
+                    confirmed_ms: Some(_)
+                }
+            )
+        },
+    );
+    assert_eq!(
+        harness.state().director().session().state().mode(),
+        Some(CopterMode::Brake)
+    );
+    harness.get_by_label_contains("HOLDING");
+    // It holds: after settling, it stays within 10 cm for a second. (The simulated Solo's
+    // vertical stop in BRAKE settles over a few seconds from a descent: noted in the README.)
+    std::thread::sleep(Duration::from_secs(6));
+    harness.step();
+    let held = camera_m(&harness);
+    std::thread::sleep(Duration::from_secs(1));
+    harness.step();
+    std::thread::sleep(Duration::from_millis(300));
+    harness.step();
+    let now = camera_m(&harness);
+    assert!(
+        (now - held).norm() < 0.1,
+        "drifted {} m: {held:?} -> {now:?}",
+        (now - held).norm()
+    );
+}
