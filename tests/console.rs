@@ -1,7 +1,7 @@
 //! The director console driven through egui_kittest, on the built-in simulated field (the
 //! simulated Solo and a simulated Piksi per subject, over real MAVLink and SBP on 127.0.0.1):
-//! a shot button and its shortcut produce a preview, a shot that cannot be composed yet says
-//! why, take-off waits for its confirmation, Enter flies the preview (the vehicle moves), and
+//! a shot button and its shortcut produce a preview, a shot that cannot be composed says why
+//! (and previews nothing), take-off waits for its confirmation, Enter flies the preview (the vehicle moves), and
 //! Space during the transition puts the vehicle into BRAKE, where it holds.
 
 #[path = "support/temp_dir.rs"]
@@ -18,9 +18,15 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
 fn console(name: &str) -> (ConsoleApp, temp_dir::TempDir) {
+    console_of(name, "dance-duet.toml")
+}
+
+/// A console on the simulated field of the bundled scene `scene`.
+fn console_of(name: &str, scene: &str) -> (ConsoleApp, temp_dir::TempDir) {
     let dir = temp_dir::TempDir::new("console", name);
+    let scene_path = cinepilot::cli::bundled_scene_path().with_file_name(scene);
     let config = DirectorConfig {
-        scene: load_scene(&cinepilot::cli::bundled_scene_path()).expect("the bundled scene"),
+        scene: load_scene(&scene_path).expect("the bundled scene"),
         library: load_shot_library(&default_shots_path()).expect("the shot library"),
         profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
         tlog_dir: dir.0.join("tlogs"),
@@ -125,35 +131,31 @@ fn a_shot_button_and_its_shortcut_produce_a_preview() {
 
 #[test]
 fn a_shot_that_cannot_be_composed_says_why() {
-    let (app, _dir) = console("disabled");
+    // In the selfie pair, the external shots cannot be composed (the two screen targets are
+    // further apart than any camera can put them).
+    let (app, _dir) = console_of("disabled", "selfie-pair.toml");
     let mut harness = harness(app);
-    // Before the trackers have reported, no shot can be composed around them.
-    harness.step();
-    let snapshot = harness.state().director().snapshot();
-    if let Some(reason) = snapshot.shots.first().and_then(|o| o.pose.clone().err()) {
-        harness.get_by_label("1  apex").hover();
-        // The tooltip shows once the pointer has rested a moment.
-        harness.run_steps(90);
-        harness.get_by_label_contains(&reason);
-    } else {
-        // The shots are composed at the first tick: ask the director for one that is not.
-        let unavailable = snapshot.shots.iter().find(|o| o.pose.is_err());
-        assert!(
-            snapshot.shots.is_empty() || unavailable.is_none(),
-            "a shot without a reason"
-        );
-    }
-    // Once ready, every option either has a pose or names its reason.
     ready(&mut harness);
-    for option in &harness.state().director().snapshot().shots {
-        if let Err(why) = &option.pose {
-            assert!(
-                !why.is_empty(),
-                "{} is disabled without a reason",
-                option.label
-            );
-        }
-    }
+    let snapshot = harness.state().director().snapshot();
+    let (index, option) = snapshot
+        .shots
+        .iter()
+        .enumerate()
+        .find(|(_, o)| o.pose.is_err())
+        .expect("a shot that cannot be composed");
+    let reason = option.pose.clone().unwrap_err();
+    assert!(reason.starts_with("cannot compose external"), "{reason}");
+    let button = format!("{}  {}", index + 1, option.label);
+    harness.get_by_label(&button).hover();
+    // The tooltip shows once the pointer has rested a moment.
+    harness.run_steps(90);
+    harness.get_by_label_contains("cannot compose external");
+    // Clicking it previews nothing.
+    harness.get_by_label(&button).click();
+    harness.run_steps(5);
+    std::thread::sleep(Duration::from_millis(300));
+    harness.step();
+    assert!(harness.state().director().snapshot().preview.is_none());
 }
 
 #[test]

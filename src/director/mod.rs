@@ -3,16 +3,20 @@
 //! Owns: the flight margin and planning settings for flight, the planning scene around tracked
 //! subjects (`subjects`), the vehicle's camera pose (`pose`), the built-in simulated field
 //! (`field`: a simulated Solo and a simulated Piksi per subject on loopback), and the
-//! [`Director`] (`service`): a worker thread that composes the shots, plans previews, flies them
-//! with their guards and runs the director's explicit actions, publishing a wait-free
-//! [`Snapshot`] for the UI; abort-and-hold never waits for the worker.
+//! [`Director`] (`service`, with its `worker` thread and the `snapshot` types it publishes):
+//! composing the shots, planning previews, flying them with their guards and running the
+//! director's explicit actions, publishing a wait-free [`Snapshot`] for the UI; abort-and-hold
+//! never waits for the worker.
 
 pub mod field;
 pub mod pose;
 pub mod service;
+pub mod snapshot;
 pub mod subjects;
+mod worker;
 
-pub use service::{Director, DirectorConfig, FlightState, Preview, ShotOption, Snapshot};
+pub use service::Director;
+pub use snapshot::{DirectorConfig, FlightState, Preview, ShotOption, Snapshot};
 
 use crate::core::flight::VehicleProfile;
 use crate::core::plan::PlanSettings;
