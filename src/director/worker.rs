@@ -85,10 +85,12 @@ impl Worker {
         session
             .configure_guided_timeout(self.config.profile.link.guid_timeout_s)
             .map_err(|e| e.to_string())?;
+        let tlog = session
+            .tlog_path()
+            .map_or_else(|| "none".to_string(), |p| p.display().to_string());
         self.shared.log(format!(
-            "vehicle connected; GUID_TIMEOUT {} s; tlog {:?}",
-            self.config.profile.link.guid_timeout_s,
-            session.tlog_path()
+            "vehicle connected; GUID_TIMEOUT {} s; tlog {tlog}",
+            self.config.profile.link.guid_timeout_s
         ));
         Ok(())
     }
