@@ -8,7 +8,6 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::Receiver;
 
-use crate::core::flight::profile::GimbalProtocol;
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::plan_move;
@@ -22,10 +21,7 @@ use crate::director::service::{
 use crate::director::snapshot::{DirectorConfig, FlightState, Preview, ShotOption};
 use crate::director::{FLIGHT_MARGIN_M, flight_plan_settings, pose, subjects};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
-use crate::link::{
-    FENCE_HORIZON_S, Session, Stream, StreamSettings, all_of, fence_guard, link_guard,
-    tracker_guard,
-};
+use crate::link::{Session, Stream, StreamSettings, flight_guards};
 
 /// The worker thread's state.
 pub(crate) struct Worker {
@@ -322,10 +318,7 @@ impl Worker {
             ));
             return;
         }
-        let gimbal = match self.config.profile.link.gimbal_protocol {
-            GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
-            GimbalProtocol::MountControl => GimbalCommand::MountControl,
-        };
+        let gimbal = GimbalCommand::from(self.config.profile.link.gimbal_protocol);
         let session = &self.shared.session;
         // Resuming from a hold is this explicit action: back to GUIDED first.
         if session.state().mode() != Some(crate::link::CopterMode::Guided)
@@ -336,15 +329,11 @@ impl Worker {
                 .log(format!("fly: cannot switch to GUIDED: {e}"));
             return;
         }
-        let guard = all_of(vec![
-            link_guard(session.clone()),
-            fence_guard(
-                session.clone(),
-                self.config.profile.geofence.clone(),
-                FENCE_HORIZON_S,
-            ),
-            tracker_guard(self.shared.hub.clone(), self.roles.clone()),
-        ]);
+        let guard = flight_guards(
+            session,
+            &self.config.profile.geofence,
+            Some((&self.shared.hub, self.roles.as_slice())),
+        );
         match Stream::start(
             session.clone(),
             preview.plan.trajectory.clone(),

@@ -93,6 +93,23 @@ pub fn tracker_guard(hub: Arc<TrackingHub>, roles: Vec<String>) -> Guard {
     })
 }
 
+/// Every flight's guards: the link, the geofence (now and predicted a second ahead), and, with a
+/// tracking service, the trackers of `roles` (the subjects filmed).
+pub fn flight_guards(
+    session: &Arc<Session>,
+    fence: &Geofence,
+    trackers: Option<(&Arc<TrackingHub>, &[String])>,
+) -> Guard {
+    let mut all = vec![
+        link_guard(session.clone()),
+        fence_guard(session.clone(), fence.clone(), FENCE_HORIZON_S),
+    ];
+    if let Some((hub, roles)) = trackers {
+        all.push(tracker_guard(hub.clone(), roles.to_vec()));
+    }
+    all_of(all)
+}
+
 /// One guard asking each of `guards` in turn; the first reason wins.
 pub fn all_of(mut guards: Vec<Guard>) -> Guard {
     Box::new(move |tick| guards.iter_mut().find_map(|g| g(tick)))

@@ -22,7 +22,7 @@ pub mod vehicle;
 
 pub use connection::LinkUrl;
 pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
-pub use guards::{FENCE_HORIZON_S, all_of, fence_guard, link_guard, tracker_guard};
+pub use guards::{FENCE_HORIZON_S, all_of, fence_guard, flight_guards, link_guard, tracker_guard};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
 pub use stream::{
     AbortHandle, Guard, GuardTick, Stream, StreamProgress, StreamReport, StreamSettings,

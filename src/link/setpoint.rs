@@ -26,6 +26,16 @@ pub enum GimbalCommand {
     MountControl,
 }
 
+impl From<crate::core::flight::profile::GimbalProtocol> for GimbalCommand {
+    fn from(protocol: crate::core::flight::profile::GimbalProtocol) -> Self {
+        use crate::core::flight::profile::GimbalProtocol;
+        match protocol {
+            GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
+            GimbalProtocol::MountControl => GimbalCommand::MountControl,
+        }
+    }
+}
+
 /// Where the ENU world sits for the vehicle: the base station (the ENU origin) and home (the
 /// point relative altitudes are measured from), both in ENU metres via the origin.
 #[derive(Clone, Copy, Debug, PartialEq)]

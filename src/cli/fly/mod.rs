@@ -22,7 +22,6 @@ use clap::Args;
 use serde_json::json;
 
 use crate::cli::CliError;
-use crate::core::flight::profile::GimbalProtocol;
 use crate::core::geometry::Vec3;
 use crate::core::plan::plan_move;
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
@@ -31,8 +30,7 @@ use crate::files::{default_vehicle_path, load_field_config, load_scene, load_veh
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
 use crate::link::{
-    FENCE_HORIZON_S, Guard, LinkUrl, Session, SessionSettings, Stream, StreamSettings,
-    abort_and_hold, all_of, fence_guard, link_guard, tracker_guard,
+    LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold, flight_guards,
 };
 use crate::sim::{SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
@@ -90,24 +88,6 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
 const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
-/// Every stream's guards: the link, the geofence (now and predicted), and the trackers of the
-/// subjects filmed.
-fn guards(
-    session: &Arc<Session>,
-    fence: &crate::core::flight::profile::Geofence,
-    hub: Option<&Arc<TrackingHub>>,
-    roles: &[String],
-) -> Guard {
-    let mut all = vec![
-        link_guard(session.clone()),
-        fence_guard(session.clone(), fence.clone(), FENCE_HORIZON_S),
-    ];
-    if let Some(hub) = hub {
-        all.push(tracker_guard(hub.clone(), roles.to_vec()));
-    }
-    all_of(all)
-}
-
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
     let field = args.config.as_deref().map(load_field_config).transpose()?;
@@ -260,10 +240,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         let flag = interrupted.clone();
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
-    let gimbal = match profile.link.gimbal_protocol {
-        GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
-        GimbalProtocol::MountControl => GimbalCommand::MountControl,
-    };
+    let gimbal = GimbalCommand::from(profile.link.gimbal_protocol);
     let plan_settings = flight_plan_settings(&profile);
     let mut workspace = BlendWorkspace::default();
     let (mut squared, mut compared, mut worst, mut jitter_p99_ms) = (0.0, 0usize, 0.0f64, 0.0f64);
@@ -308,7 +285,11 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             session.clone(),
             plan.trajectory.clone(),
             StreamSettings { world, gimbal },
-            Some(guards(&session, &profile.geofence, hub.as_ref(), &roles)),
+            Some(flight_guards(
+                &session,
+                &profile.geofence,
+                hub.as_ref().map(|h| (h, roles.as_slice())),
+            )),
         )
         .map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
         let mut next_progress = Instant::now() + PROGRESS_EVERY;
