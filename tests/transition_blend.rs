@@ -17,7 +17,7 @@ use cinepilot::core::transition::solver::{BlendOutcome, solve};
 use cinepilot::files::load_problem;
 use serde_json::Value;
 
-use blend_checks::{Shape, check_solution, continuous_clearance, fixture, solved};
+use blend_checks::{Shape, best_comparison, check_solution, continuous_clearance, fixture, solved};
 
 #[test]
 fn a_safe_average_is_returned_exactly() {
@@ -469,6 +469,22 @@ fn cameras_1mm_outside_a_sphere_get_a_safe_plan() {
     let s = solved(&problem);
     check_solution(&problem, &s);
     assert!(s.min_clearance_m >= 0.0);
+}
+
+#[test]
+fn a_blocked_average_with_a_cheap_bump_is_not_solved_worse_than_the_bump() {
+    // Found by the random property test (transition_properties.rs): the solver returned
+    // J = 0.00110 where the comparison plan `w = 1/2 - 0.0277 phi_Bump`, which keeps 1 cm clear
+    // of both spheres all along, has J = 0.00031.
+    let problem = load_problem(&fixture("blocked-average-bump.json")).unwrap();
+    let s = solved(&problem);
+    check_solution(&problem, &s);
+    let (shape, a, j_plan) = best_comparison(&problem, 0.01).expect("a comparison plan");
+    assert!(
+        s.objective <= j_plan * 1.001,
+        "J = {} but the plan {shape:?} at a = {a} has J = {j_plan}",
+        s.objective
+    );
 }
 
 // ---- the binary: output schema, exit statuses, bad files ----------------------------------------

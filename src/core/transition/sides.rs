@@ -147,27 +147,69 @@ pub(super) struct ExtraSite {
     interval: usize,
     offset: f64,
     gaps: Vec<(f64, f64)>,
+    /// Each subject's forbidden interval of `w` at the site, where it has one.
+    forbidden: [Option<(f64, f64)>; 2],
 }
 
-/// Every choice of one gap per site (only the nearest gap of each once the choices, times
-/// `side_choices`, would pass `max_choices`).
+impl ExtraSite {
+    /// The gaps on the sides that `choice` takes of the runs next to this site (a run covering
+    /// sample `k` or `k + 1` of the site's interval `k`), nearest first: `w` cannot cross a
+    /// sphere's forbidden interval between a sample and the site without entering the sphere.
+    /// All gaps where none is consistent (a sphere's interval that vanishes in between).
+    fn gaps_for(&self, runs: &[Run], choice: u64) -> Vec<(f64, f64)> {
+        let (k, next) = (self.interval, self.interval + 1);
+        let consistent: Vec<(f64, f64)> = self
+            .gaps
+            .iter()
+            .copied()
+            .filter(|&(gap_lo, gap_hi)| {
+                runs.iter().enumerate().all(|(r, run)| {
+                    let last = run.first + run.intervals.len() - 1;
+                    let adjacent =
+                        (run.first..=last).contains(&k) || (run.first..=last).contains(&next);
+                    let Some((lo, hi)) = self.forbidden[run.subject].filter(|_| adjacent) else {
+                        return true;
+                    };
+                    if choice >> r & 1 == 1 {
+                        gap_lo >= hi
+                    } else {
+                        gap_hi <= lo
+                    }
+                })
+            })
+            .collect();
+        if consistent.is_empty() {
+            self.gaps.clone()
+        } else {
+            consistent
+        }
+    }
+}
+
+/// Every choice of one gap per site for the sides `choice` takes of `runs` (only the nearest
+/// gap of each once the choices would pass `max_choices`).
 pub(super) fn gap_choices(
     sites: &[ExtraSite],
-    side_choices: usize,
+    runs: &[Run],
+    choice: u64,
     max_choices: usize,
 ) -> Vec<Vec<ExtraPoint>> {
-    let all: usize = sites.iter().map(|s| s.gaps.len()).product();
-    let widths: Vec<usize> = if all.saturating_mul(side_choices) <= max_choices {
-        sites.iter().map(|s| s.gaps.len()).collect()
+    let gaps: Vec<Vec<(f64, f64)>> = sites.iter().map(|s| s.gaps_for(runs, choice)).collect();
+    let all = gaps
+        .iter()
+        .map(Vec::len)
+        .fold(1usize, usize::saturating_mul);
+    let widths: Vec<usize> = if all <= max_choices {
+        gaps.iter().map(Vec::len).collect()
     } else {
         vec![1; sites.len()]
     };
     let mut choices = vec![Vec::new()];
-    for (site, &width) in sites.iter().zip(&widths) {
+    for ((site, gaps), &width) in sites.iter().zip(&gaps).zip(&widths) {
         choices = choices
             .into_iter()
             .flat_map(|prefix: Vec<ExtraPoint>| {
-                site.gaps[..width].iter().map(move |&(lo, hi)| {
+                gaps[..width].iter().map(move |&(lo, hi)| {
                     let mut next = prefix.clone();
                     next.push(ExtraPoint {
                         interval: site.interval,
@@ -205,14 +247,11 @@ pub(super) fn extra_site(
 ) -> Option<ExtraSite> {
     let u = problem.u(k) + s;
     let (a, b) = (paths.a.at(u), paths.b.at(u));
-    let mut forbidden: Vec<(f64, f64)> = problem
-        .subjects
-        .iter()
-        .filter_map(|subject| {
-            let radius = subject.d_min_m + margin_m.min(room_m(&a, &b, subject));
-            forbidden_interval(&a, &b, &subject.position_m, radius)
-        })
-        .collect();
+    let by_subject = problem.subjects.each_ref().map(|subject| {
+        let radius = subject.d_min_m + margin_m.min(room_m(&a, &b, subject));
+        forbidden_interval(&a, &b, &subject.position_m, radius)
+    });
+    let mut forbidden: Vec<(f64, f64)> = by_subject.iter().flatten().copied().collect();
     forbidden.sort_by(|x, y| x.0.total_cmp(&y.0));
     // The free segments of [0, 1], swept from 0.
     let mut gaps = Vec::new();
@@ -236,5 +275,6 @@ pub(super) fn extra_site(
         interval: k,
         offset: s,
         gaps,
+        forbidden: by_subject,
     })
 }

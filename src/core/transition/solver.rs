@@ -78,13 +78,13 @@ fn best_blend(
         });
     }
     let candidates = |max_choices: usize| -> Vec<Candidate> {
-        let choices = gap_choices(sites, 1usize << runs.len(), max_choices);
+        let sides = 1usize << runs.len();
         let mut out: Vec<Candidate> = Vec::new();
-        for c in 0..(1u64 << runs.len()) {
+        for c in 0..sides as u64 {
             if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
                 let bound = lower_bound(&boxes, h);
-                for extras in &choices {
-                    out.push((bound, boxes.clone(), extras.clone()));
+                for extras in gap_choices(sites, &runs, c, (max_choices / sides).max(1)) {
+                    out.push((bound, boxes.clone(), extras));
                 }
             }
         }
