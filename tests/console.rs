@@ -2,14 +2,19 @@
 //! simulated Solo and a simulated Piksi per subject, over real MAVLink and SBP on 127.0.0.1):
 //! a shot button and its shortcut produce a preview, a shot that cannot be composed says why
 //! (and previews nothing), take-off waits for its confirmation, Enter flies the preview (the vehicle moves), and
-//! Space during the transition puts the vehicle into BRAKE, where it holds.
+//! Space during the transition puts the vehicle into BRAKE, where it holds; and a console
+//! started on a field configuration (real SBP from simulated Piksis standing elsewhere than the
+//! scene says) composes around where the trackers are, and names a bad configuration.
 
+#[path = "support/standing_piksi.rs"]
+mod standing_piksi;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
 
 use std::time::{Duration, Instant};
 
 use cinepilot::console::ConsoleApp;
+use cinepilot::core::geometry::Vec3;
 use cinepilot::director::{Director, DirectorConfig, FlightState};
 use cinepilot::files::{default_shots_path, default_vehicle_path, load_scene, load_shot_library};
 use cinepilot::link::CopterMode;
@@ -229,4 +234,66 @@ fn enter_flies_the_preview_and_space_holds_in_brake() {
         "drifted {} m: {held:?} -> {now:?}",
         (now - held).norm()
     );
+}
+
+/// The console on a field configuration (`--config`): the subjects are where their trackers
+/// say, not where the scene puts them, and the simulated Solo flies among them.
+#[test]
+fn a_console_on_a_field_configuration_composes_around_the_trackers() {
+    use cinepilot::console::settings::Endpoints;
+    let home = cinepilot::sim::solo::DEFAULT_HOME;
+    // 3 m east and 2 m north of where the scene stands them.
+    let (_ana, ana_port) = standing_piksi::standing_piksi(1101, Vec3::new(3.0, 2.0, 0.0), 0.35);
+    let (_leo, leo_port) = standing_piksi::standing_piksi(1102, Vec3::new(4.3, 2.0, 0.0), 2.79);
+    let dir = temp_dir::TempDir::new("console", "field");
+    let field = dir.write(
+        "field.toml",
+        &format!(
+            "[base]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n\n\
+             [[trackers]]\nrole = \"Ana\"\nsource = \"udp://127.0.0.1:{ana_port}\"\nsender_id = 1101\n\
+             lever_arm_m = [0.0, 0.0, 0.22]\n\n\
+             [[trackers]]\nrole = \"Leo\"\nsource = \"udp://127.0.0.1:{leo_port}\"\nsender_id = 1102\n\
+             lever_arm_m = [0.0, 0.0, 0.22]\n",
+            home.lat_deg, home.lon_deg, home.height_m
+        ),
+    );
+    let scene_path = cinepilot::cli::bundled_scene_path();
+    let config = DirectorConfig {
+        scene: load_scene(&scene_path).expect("the bundled scene"),
+        library: load_shot_library(&default_shots_path()).expect("the shot library"),
+        profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
+        tlog_dir: dir.0.join("tlogs"),
+    };
+    let scene_ana = config.scene.subjects[0].position_m;
+    // A configuration that is not there is an error naming it.
+    let missing = Endpoints {
+        field_config: dir.0.join("nope.toml").display().to_string(),
+        vehicle: String::new(),
+    };
+    let e = cinepilot::console::connect(config.clone(), &missing)
+        .err()
+        .expect("no such file");
+    assert!(e.contains("nope.toml"), "{e}");
+    let endpoints = Endpoints {
+        field_config: field.display().to_string(),
+        vehicle: String::new(),
+    };
+    let director = cinepilot::console::connect(config, &endpoints).expect("connects");
+    let app = ConsoleApp::new(director).connected_to(endpoints);
+    let mut harness = harness(app);
+    ready(&mut harness);
+    harness.get_by_label_contains("field.toml");
+    let snapshot = harness.state().director().snapshot();
+    let ana = snapshot.scene.subjects[0].position_m;
+    let horizontal = |v: Vec3| (v.x * v.x + v.y * v.y).sqrt();
+    assert!(
+        horizontal(ana - Vec3::new(3.0, 2.0, 0.0)) < 0.3,
+        "Ana is tracked at {ana:?}"
+    );
+    assert!(horizontal(ana - scene_ana) > 2.0);
+    // A shot composed around the tracked subjects previews from the simulated Solo.
+    harness.key_press(Key::Num1);
+    step_until(&mut harness, Duration::from_secs(10), "preview", |app| {
+        app.director().snapshot().preview.is_some()
+    });
 }

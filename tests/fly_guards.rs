@@ -4,20 +4,20 @@
 
 #[path = "support/flight.rs"]
 mod flight;
+#[path = "support/standing_piksi.rs"]
+mod standing_piksi;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
 
 use std::io::{BufRead, BufReader};
-use std::net::{SocketAddr, UdpSocket};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use cinepilot::core::flight::profile::Geofence;
 use cinepilot::core::geometry::Vec3;
 use cinepilot::link::{FENCE_HORIZON_S, abort_and_hold, all_of, fence_guard, link_guard};
-use cinepilot::sim::piksi::{LinkImpairment, Motion, MotionScript, PiksiConfig, PiksiEmitter};
-use cinepilot::sim::piksi::{NoiseProfile, SimPiksi};
 use flight::{airborne, start_guarded_dash, time_to_slow};
+use standing_piksi::standing_piksi;
 
 /// A dash east at 2 m/s towards a fence 6 m from the base station: the guard sees the breach a
 /// second ahead and stops the stream; braked, the vehicle never reaches the fence.
@@ -63,31 +63,6 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
         "stopped at {farthest} m, far short of the fence at {} m",
         fence.max_distance_m
     );
-}
-
-/// A simulated Piksi standing at `ground_m` (ENU around the simulated Solo's origin), sending
-/// to a fresh loopback port; returns it and the port.
-fn standing_piksi(sender: u16, ground_m: Vec3, heading_rad: f64) -> (PiksiEmitter, u16) {
-    let port = UdpSocket::bind("127.0.0.1:0")
-        .and_then(|s| s.local_addr())
-        .expect("a free port")
-        .port();
-    let config = PiksiConfig::new(
-        sender,
-        NoiseProfile::rtk(),
-        Motion::new(MotionScript::Standing, ground_m, heading_rad),
-        cinepilot::sim::solo::DEFAULT_HOME,
-        u64::from(sender),
-    );
-    let target: SocketAddr = format!("127.0.0.1:{port}").parse().expect("address");
-    let emitter = PiksiEmitter::spawn(
-        &sender.to_string(),
-        SimPiksi::new(config),
-        target,
-        LinkImpairment::default(),
-    )
-    .expect("the emitter starts");
-    (emitter, port)
 }
 
 /// `cinepilot fly --config` with both dancers tracked: once the first move streams, Ana's

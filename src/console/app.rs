@@ -5,9 +5,14 @@ use std::time::Duration;
 
 use egui::{Button, CentralPanel, Color32, Panel, RichText, Ui};
 
+use crate::console::frames::FrameRecorder;
 use crate::console::preview::{self, Timeline};
-use crate::console::{keys, map, status};
-use crate::director::{Director, FlightState, Snapshot};
+use crate::console::settings::{ConsoleSettings, Endpoints};
+use crate::console::toasts::Toasts;
+use crate::console::{keys, map, status, view3d};
+use crate::core::geometry::Vec3;
+use crate::core::timing::TrajectorySample;
+use crate::director::{Director, DirectorConfig, FlightState, Snapshot};
 
 /// A director action that waits for a confirmation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,10 +36,20 @@ impl Pending {
 pub struct ConsoleApp {
     director: Director,
     pending: Option<Pending>,
-    takeoff_height_m: f64,
+    settings: ConsoleSettings,
     timeline: Timeline,
     /// Which preview the timeline belongs to (its label and duration).
     timeline_of: Option<(String, f64)>,
+    toasts: Toasts,
+    /// What a reconnection starts with (`None`: the console cannot reconnect).
+    reconnect: Option<DirectorConfig>,
+    connect_error: Option<String>,
+    /// What the director runs on now.
+    connected: Endpoints,
+    frames: Option<FrameRecorder>,
+    /// A shot to preview, and play, as soon as it can be composed (`--preview`).
+    autoplay: Option<usize>,
+    play_next_preview: bool,
 }
 
 /// How often the console redraws to show the director's latest state.
@@ -46,10 +61,52 @@ impl ConsoleApp {
         ConsoleApp {
             director,
             pending: None,
-            takeoff_height_m: 3.0,
+            settings: ConsoleSettings::default(),
             timeline: Timeline::default(),
             timeline_of: None,
+            toasts: Toasts::default(),
+            reconnect: None,
+            connect_error: None,
+            connected: Endpoints::default(),
+            frames: None,
+            autoplay: None,
+            play_next_preview: false,
         }
+    }
+
+    /// Preview shot `index` (0-based) as soon as it can be composed, and play the preview.
+    pub fn with_autoplay(mut self, index: usize) -> ConsoleApp {
+        self.autoplay = Some(index);
+        self
+    }
+
+    /// Say what the director was started on.
+    pub fn connected_to(mut self, endpoints: Endpoints) -> ConsoleApp {
+        self.connected = endpoints;
+        self
+    }
+
+    /// Start with these settings (an earlier run's, or the command line's).
+    pub fn with_settings(mut self, settings: ConsoleSettings) -> ConsoleApp {
+        self.director.set_pace(settings.pace_factor);
+        self.settings = settings;
+        self
+    }
+
+    /// Let the director connect to other endpoints from the console, starting from `config`.
+    pub fn with_reconnect(mut self, config: DirectorConfig) -> ConsoleApp {
+        self.reconnect = Some(config);
+        self
+    }
+
+    /// Record frame times (and a screenshot) and close after a while: see [`FrameRecorder`].
+    pub fn with_frame_recorder(mut self, recorder: FrameRecorder) -> ConsoleApp {
+        self.frames = Some(recorder);
+        self
+    }
+
+    pub fn settings(&self) -> &ConsoleSettings {
+        &self.settings
     }
 
     pub fn director(&self) -> &Director {
@@ -58,6 +115,7 @@ impl ConsoleApp {
 
     /// One frame.
     pub fn show(&mut self, ui: &mut Ui) {
+        let started = std::time::Instant::now();
         let keys = keys::read(ui.ctx());
         if keys.abort {
             self.abort();
@@ -68,32 +126,104 @@ impl ConsoleApp {
         {
             self.director.preview(index);
         }
+        if let Some(index) = self.autoplay
+            && snapshot.flight == FlightState::Idle
+            && snapshot.shots.get(index).is_some_and(|s| s.pose.is_ok())
+        {
+            self.director.preview(index);
+            self.autoplay = None;
+            self.play_next_preview = true;
+        }
         if keys.fly && snapshot.preview.is_some() {
             self.director.fly();
         }
         Panel::top("status").show(ui, |ui| self.top_bar(ui, &snapshot));
-        Panel::left("shots").show(ui, |ui| self.shot_panel(ui, &snapshot));
+        Panel::left("shots")
+            .resizable(true)
+            .show(ui, |ui| self.shot_panel(ui, &snapshot));
         Panel::bottom("log").show(ui, |ui| log(ui, &snapshot));
         let scrubbed = match &snapshot.preview {
             Some(p) => {
                 let timing = &p.plan.trajectory.timing;
                 let key = (p.label.clone(), timing.duration_s);
                 if self.timeline_of.as_ref() != Some(&key) {
-                    self.timeline = Timeline::default();
+                    self.timeline = Timeline {
+                        playing: std::mem::take(&mut self.play_next_preview),
+                        ..Timeline::default()
+                    };
                     self.timeline_of = Some(key);
                 }
                 let dt = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
                 preview::advance(&mut self.timeline, timing.duration_s, dt);
                 let profile = self.director.profile().clone();
                 Panel::bottom("preview")
+                    .resizable(true)
                     .show(ui, |ui| preview::show(ui, p, &mut self.timeline, &profile));
                 sample_at(&p.plan.trajectory, self.timeline.t_s)
             }
             None => None,
         };
-        CentralPanel::default().show(ui, |ui| map::draw(ui, &snapshot, scrubbed.as_ref()));
+        if self.settings.show_map {
+            Panel::right("map")
+                .resizable(true)
+                .default_size(380.0)
+                .show(ui, |ui| {
+                    map::draw(ui, &snapshot, scrubbed.as_ref(), self.director.profile())
+                });
+        }
+        CentralPanel::default().show(ui, |ui| self.viewport(ui, &snapshot, scrubbed.as_ref()));
         self.confirmation(ui);
-        ui.ctx().request_repaint_after(REFRESH);
+        self.toasts.show(ui.ctx(), &snapshot);
+        if let Some(frames) = &mut self.frames {
+            let previewed = match &snapshot.preview {
+                Some(p) => self.timeline.t_s >= 0.4 * p.plan.trajectory.timing.duration_s,
+                None => false,
+            };
+            // Ready for the screenshot: no preview asked for, or the asked one well under way.
+            let asked = self.autoplay.is_some() || self.play_next_preview;
+            frames.set_ready(!asked && (previewed || self.timeline_of.is_none()));
+            frames.ui_time(started.elapsed().as_secs_f64());
+            frames.frame(ui.ctx());
+            ui.ctx().request_repaint();
+        } else {
+            ui.ctx().request_repaint_after(REFRESH);
+        }
+    }
+
+    /// The 3D viewport: the drone camera's view (the preview's virtual camera while the
+    /// timeline plays or is scrubbed, otherwise the vehicle's), or the orbit camera.
+    fn viewport(&mut self, ui: &mut Ui, snapshot: &Snapshot, scrubbed: Option<&TrajectorySample>) {
+        ui.horizontal(|ui| {
+            view3d::controls(ui, &mut self.settings.view);
+            ui.checkbox(&mut self.settings.show_map, "Map");
+        });
+        let flying = matches!(snapshot.flight, FlightState::Flying { .. });
+        let virtual_pose = scrubbed.map(TrajectorySample::pose);
+        let follow_preview = !flying && (self.timeline.playing || self.timeline.t_s > 0.0);
+        let camera = if follow_preview {
+            virtual_pose.as_ref().or(snapshot.camera.as_ref())
+        } else {
+            snapshot.camera.as_ref()
+        };
+        let planned: Vec<Vec3> = snapshot.preview.as_ref().map_or_else(Vec::new, |p| {
+            p.plan
+                .trajectory
+                .samples
+                .iter()
+                .map(|s| s.look_from_m)
+                .collect()
+        });
+        let input = view3d::ViewInput {
+            scene: &snapshot.scene,
+            camera,
+            target: snapshot.preview.as_ref().and_then(|p| p.target.as_ref()),
+            planned_m: &planned,
+            flown_m: &snapshot.flown_m,
+            drone: snapshot.camera.as_ref(),
+            virtual_camera: virtual_pose.as_ref(),
+            geofence: Some(&self.director.profile().geofence),
+        };
+        view3d::show(ui, &input, &mut self.settings.view);
     }
 
     fn abort(&mut self) {
@@ -151,9 +281,16 @@ impl ConsoleApp {
         } else {
             ui.label("Pick a shot to preview the move.");
         }
+        let pace = egui::Slider::new(&mut self.settings.pace_factor, 1.0..=3.0)
+            .text("pace (x shortest)")
+            .fixed_decimals(2);
+        if ui.add(pace).changed() {
+            self.director.set_pace(self.settings.pace_factor);
+        }
         ui.separator();
         ui.add(
-            egui::Slider::new(&mut self.takeoff_height_m, 1.0..=20.0).text("take-off height (m)"),
+            egui::Slider::new(&mut self.settings.takeoff_height_m, 1.0..=20.0)
+                .text("take-off height (m)"),
         );
         if ui.button("Take off…").clicked() {
             self.pending = Some(Pending::TakeOff);
@@ -163,6 +300,67 @@ impl ConsoleApp {
         }
         if ui.button("Return to launch…").clicked() {
             self.pending = Some(Pending::ReturnToLaunch);
+        }
+        ui.separator();
+        self.connection(ui, snapshot);
+    }
+
+    /// The endpoints: a field configuration and a vehicle connection string (empty: the
+    /// built-in simulator's part), connected to only on the director's click, never while a
+    /// transition streams.
+    fn connection(&mut self, ui: &mut Ui, snapshot: &Snapshot) {
+        let now = if self.connected.is_simulated() {
+            "simulator".to_string()
+        } else {
+            [&self.connected.field_config, &self.connected.vehicle]
+                .iter()
+                .filter(|s| !s.trim().is_empty())
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        egui::CollapsingHeader::new(format!("Connection: {now}")).show(ui, |ui| {
+            let e = &mut self.settings.endpoints;
+            ui.label("Field configuration (trackers, base):");
+            ui.add(egui::TextEdit::singleline(&mut e.field_config).hint_text("simulated trackers"));
+            ui.label("Vehicle:");
+            ui.add(
+                egui::TextEdit::singleline(&mut e.vehicle)
+                    .hint_text("simulated Solo (udpin:0.0.0.0:14550, tcpout:127.0.0.1:5760)"),
+            );
+            let idle = matches!(
+                snapshot.flight,
+                FlightState::Idle | FlightState::Starting | FlightState::Holding { .. }
+            );
+            let can = self.reconnect.is_some() && idle;
+            let button = ui.add_enabled(can, Button::new("Connect"));
+            let button = if self.reconnect.is_none() {
+                button.on_disabled_hover_text("this console was started without a configuration")
+            } else {
+                button.on_disabled_hover_text("not while the vehicle is busy")
+            };
+            if button.clicked() {
+                self.reconnect();
+            }
+            if let Some(e) = &self.connect_error {
+                ui.colored_label(ABORT_RED, e);
+            }
+        });
+    }
+
+    fn reconnect(&mut self) {
+        let Some(config) = self.reconnect.clone() else {
+            return;
+        };
+        match crate::console::connect(config, &self.settings.endpoints) {
+            Ok(director) => {
+                self.director = director;
+                self.connected = self.settings.endpoints.clone();
+                self.director.set_pace(self.settings.pace_factor);
+                self.connect_error = None;
+                self.timeline_of = None;
+            }
+            Err(e) => self.connect_error = Some(e),
         }
     }
 
@@ -179,7 +377,7 @@ impl ConsoleApp {
                 let question = match pending {
                     Pending::TakeOff => format!(
                         "Arm and take off to {:.1} m in GUIDED?",
-                        self.takeoff_height_m
+                        self.settings.takeoff_height_m
                     ),
                     other => format!("{} now?", capitalised(other.what())),
                 };
@@ -196,7 +394,7 @@ impl ConsoleApp {
         match decided {
             Some(true) => {
                 match pending {
-                    Pending::TakeOff => self.director.take_off(self.takeoff_height_m),
+                    Pending::TakeOff => self.director.take_off(self.settings.takeoff_height_m),
                     Pending::Land => self.director.land(),
                     Pending::ReturnToLaunch => self.director.return_to_launch(),
                 }
@@ -212,13 +410,17 @@ impl eframe::App for ConsoleApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
     }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        self.settings.save(storage);
+    }
 }
 
 /// The sample of `trajectory` at or just before `t_s`.
 fn sample_at(
     trajectory: &crate::core::timing::TimedTrajectory,
     t_s: f64,
-) -> Option<crate::core::timing::TrajectorySample> {
+) -> Option<TrajectorySample> {
     let k = (t_s * trajectory.rate_hz).floor().max(0.0) as usize;
     trajectory
         .samples

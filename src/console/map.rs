@@ -1,8 +1,11 @@
 //! The top-down map: the subjects with their safety spheres and gaze, the line of action, the
-//! drone and where it looks, the previewed path and the flown one, north up, fitted to the view.
+//! drone and where it looks, the previewed move's two basis paths (dashed, in the subjects'
+//! colours) and its blended path, the flown path and the geofence, north up, fitted to the
+//! view.
 
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Ui, Vec2};
 
+use crate::core::flight::VehicleProfile;
 use crate::core::geometry::Vec3;
 use crate::core::timing::TrajectorySample;
 use crate::director::Snapshot;
@@ -15,6 +18,9 @@ pub const SUBJECT_COLOURS: [Color32; 2] = [
 const PREVIEW: Color32 = Color32::from_rgb(250, 220, 80);
 const FLOWN: Color32 = Color32::from_rgb(120, 220, 120);
 const DRONE: Color32 = Color32::WHITE;
+const FENCE: Color32 = Color32::from_rgb(230, 64, 50);
+/// Points per basis path drawn.
+const BASIS_STEPS: usize = 64;
 
 /// World (east, north) metres to the screen, north up.
 struct Frame {
@@ -49,7 +55,12 @@ impl Frame {
 
 /// Draw the map into the rest of `ui`; `scrubbed` is the preview's virtual camera at the
 /// timeline's time.
-pub fn draw(ui: &mut Ui, snapshot: &Snapshot, scrubbed: Option<&TrajectorySample>) {
+pub fn draw(
+    ui: &mut Ui,
+    snapshot: &Snapshot,
+    scrubbed: Option<&TrajectorySample>,
+    profile: &VehicleProfile,
+) {
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::hover());
     let rect = response.rect;
     painter.rect_filled(rect, 0.0, Color32::from_gray(24));
@@ -116,7 +127,30 @@ pub fn draw(ui: &mut Ui, snapshot: &Snapshot, scrubbed: Option<&TrajectorySample
             colour,
         );
     }
+    // The geofence: its horizontal circle around the base station.
+    let fence = &profile.geofence;
+    painter.circle_stroke(
+        frame.to_screen(&Vec3::zeros()),
+        fence.max_distance_m as f32 * frame.px_per_m,
+        Stroke::new(1.5, FENCE),
+    );
     if let Some(preview) = &snapshot.preview {
+        // The paper's blending figure, live: both basis paths and the blend between them.
+        let paths = preview.plan.problem.basis();
+        for (basis, colour) in [
+            (&paths.a, SUBJECT_COLOURS[0]),
+            (&paths.b, SUBJECT_COLOURS[1]),
+        ] {
+            let line: Vec<Pos2> = (0..=BASIS_STEPS)
+                .map(|k| frame.to_screen(&basis.at(k as f64 / BASIS_STEPS as f64)))
+                .collect();
+            painter.add(egui::Shape::dashed_line(
+                &line,
+                Stroke::new(1.2, colour.gamma_multiply(0.8)),
+                6.0,
+                4.0,
+            ));
+        }
         let line: Vec<Pos2> = preview
             .plan
             .trajectory

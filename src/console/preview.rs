@@ -1,11 +1,13 @@
 //! The preview of a planned move before it flies: a timeline to scrub it (with play and pause),
-//! and plots over the move of each subject's clearance against its safety sphere, and of the
-//! vehicle limits the move uses most (speed, tilt, yaw rate, the link-loss rule) against 1.
+//! and plots over the move of each subject's clearance against its safety sphere, of the
+//! vehicle limits the move uses most (speed, tilt, yaw rate, the link-loss rule) against 1, and
+//! of each subject's screen-space track.
 
 use egui::Ui;
 use egui_plot::{HLine, Line, Plot, PlotPoints, VLine};
 
 use crate::core::flight::{Limit, limit_usage};
+use crate::core::projection::Projector;
 use crate::core::transition::blend::BlendSubject;
 use crate::director::{FLIGHT_MARGIN_M, Preview};
 
@@ -79,8 +81,23 @@ pub fn show(
             .collect()
     };
     let t = timeline.t_s;
+    ui.columns(3, |columns| {
+        clearance_plot(&mut columns[0], preview, &clearance, t);
+        limits_plot(&mut columns[1], preview, profile, &spheres, t);
+        screen_plot(&mut columns[2], preview, t);
+    });
+}
+
+const PLOT_HEIGHT: f32 = 130.0;
+
+fn clearance_plot(
+    ui: &mut Ui,
+    preview: &Preview,
+    clearance: &dyn Fn(usize) -> PlotPoints<'static>,
+    t: f64,
+) {
     Plot::new("clearance")
-        .height(110.0)
+        .height(PLOT_HEIGHT)
         .legend(egui_plot::Legend::default())
         .show(ui, |plot| {
             for (i, subject) in preview.planning_scene.subjects.iter().enumerate() {
@@ -92,12 +109,22 @@ pub fn show(
             plot.hline(HLine::new("sphere", 0.0));
             plot.vline(VLine::new("now", t));
         });
+}
+
+fn limits_plot(
+    ui: &mut Ui,
+    preview: &Preview,
+    profile: &crate::core::flight::VehicleProfile,
+    spheres: &[BlendSubject],
+    t: f64,
+) {
+    let samples = &preview.plan.trajectory.samples;
     let usage: Vec<_> = samples
         .iter()
-        .map(|s| (s.t_s, limit_usage(&s.flight(), profile, &spheres)))
+        .map(|s| (s.t_s, limit_usage(&s.flight(), profile, spheres)))
         .collect();
     Plot::new("limits")
-        .height(110.0)
+        .height(PLOT_HEIGHT)
         .include_y(0.0)
         .include_y(1.0)
         .legend(egui_plot::Legend::default())
@@ -110,6 +137,43 @@ pub fn show(
                 plot.line(Line::new(format!("{label} (use of limit)"), points));
             }
             plot.hline(HLine::new("limit", 1.0));
+            plot.vline(VLine::new("now", t));
+        });
+}
+
+/// Each subject's eye point on the previewed camera's frame over the move (DESIGN section 3's
+/// screen coordinates: x from the left, y from the top), with the thirds marked.
+fn screen_plot(ui: &mut Ui, preview: &Preview, t: f64) {
+    let samples = &preview.plan.trajectory.samples;
+    let aspect = preview.planning_scene.camera.aspect;
+    let projectors: Vec<(f64, Option<Projector>)> = samples
+        .iter()
+        .map(|s| (s.t_s, Projector::new(&s.pose(), aspect)))
+        .collect();
+    Plot::new("screen")
+        .height(PLOT_HEIGHT)
+        .include_y(0.0)
+        .include_y(1.0)
+        .legend(egui_plot::Legend::default())
+        .show(ui, |plot| {
+            for subject in &preview.planning_scene.subjects {
+                for (axis, label) in [(0, "x"), (1, "y")] {
+                    let points: PlotPoints = projectors
+                        .iter()
+                        .filter_map(|(t, p)| {
+                            let s = p.as_ref()?.project(&subject.position_m)?;
+                            Some([*t, if axis == 0 { s.x } else { s.y }])
+                        })
+                        .collect();
+                    plot.line(Line::new(
+                        format!("{} screen {label}", subject.name),
+                        points,
+                    ));
+                }
+            }
+            for third in [1.0 / 3.0, 2.0 / 3.0] {
+                plot.hline(HLine::new("thirds", third));
+            }
             plot.vline(VLine::new("now", t));
         });
 }

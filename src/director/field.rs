@@ -29,6 +29,19 @@ fn free_port() -> std::io::Result<u16> {
     Ok(UdpSocket::bind("127.0.0.1:0")?.local_addr()?.port())
 }
 
+/// The simulated Solo alone, booted at `home`, standing on the ground under `start_m`, sending
+/// its telemetry to `gcs`.
+pub fn simulated_vehicle(
+    gcs: SocketAddr,
+    start_m: Vec3,
+    home: GeodeticOrigin,
+) -> std::io::Result<SoloServer> {
+    let mut config = SoloConfig::with_gcs(gcs);
+    config.home = home;
+    config.start_m = Vec3::new(start_m.x, start_m.y, 0.0);
+    SoloServer::spawn(config).map_err(std::io::Error::other)
+}
+
 impl SimulatedField {
     /// Start the Solo (sending its telemetry to `gcs`, standing at `vehicle_start_m`) and a
     /// tracker per subject of `scene`.
@@ -38,10 +51,7 @@ impl SimulatedField {
         vehicle_start_m: Vec3,
     ) -> std::io::Result<SimulatedField> {
         let origin = DEFAULT_HOME;
-        let mut config = SoloConfig::with_gcs(gcs);
-        config.home = origin;
-        config.start_m = Vec3::new(vehicle_start_m.x, vehicle_start_m.y, 0.0);
-        let vehicle = SoloServer::spawn(config).map_err(std::io::Error::other)?;
+        let vehicle = simulated_vehicle(gcs, vehicle_start_m, origin)?;
         let mut trackers = Vec::new();
         let mut specs = Vec::new();
         for (i, subject) in scene.subjects.iter().enumerate() {

@@ -19,9 +19,10 @@ use crossbeam_channel::{Sender, unbounded};
 use crate::core::flight::VehicleProfile;
 use crate::core::shots::{ShotRequest, ShotType, compose, session_side};
 use crate::director::FLIGHT_MARGIN_M;
-use crate::director::field::SimulatedField;
+use crate::director::field::{SimulatedField, simulated_vehicle};
 use crate::director::snapshot::{DirectorConfig, FlightState, Snapshot};
 use crate::director::worker::{Worker, hold};
+use crate::files::FieldConfig;
 use crate::link::{AbortHandle, LinkUrl, Session, SessionSettings};
 use crate::tracking::{TrackerSnapshot, TrackingHub};
 
@@ -36,6 +37,8 @@ pub(crate) const PREVIEW_START_TOLERANCE_M: f64 = 0.5;
 pub const PREVIEW_TAKEOFF_HEIGHT_M: f64 = 3.0;
 /// How many log lines the snapshot keeps.
 pub(crate) const LOG_LINES: usize = 200;
+/// How many recent warnings the snapshot keeps for the toasts.
+pub(crate) const WARNINGS_KEPT: usize = 16;
 
 pub(crate) enum Command {
     Preview(usize),
@@ -43,6 +46,8 @@ pub(crate) enum Command {
     TakeOff(f64),
     Land,
     ReturnToLaunch,
+    /// The pace factor for the next previews (at least 1).
+    SetPace(f64),
 }
 
 /// What the worker and the abort path share.
@@ -68,6 +73,18 @@ impl Shared {
         self.snapshot.store(Arc::new(next));
     }
 
+    /// Log a warning, and publish it for the console's toasts.
+    pub(crate) fn warn(&self, line: impl Into<String>) {
+        let line = line.into();
+        self.update(|s| {
+            s.warnings_seen += 1;
+            s.warnings.push((s.warnings_seen, line.clone()));
+            let extra = s.warnings.len().saturating_sub(WARNINGS_KEPT);
+            s.warnings.drain(..extra);
+        });
+        self.log(format!("WARNING: {line}"));
+    }
+
     pub(crate) fn log(&self, line: impl Into<String>) {
         let line = line.into();
         self.update(|s| {
@@ -84,7 +101,14 @@ pub struct Director {
     profile: VehicleProfile,
     commands: Sender<Command>,
     worker: Option<JoinHandle<()>>,
+    _field: Option<SimulatedParts>,
+}
+
+/// The simulated hardware a director runs on, kept until it is dropped.
+#[derive(Default)]
+struct SimulatedParts {
     _field: Option<SimulatedField>,
+    _vehicle: Option<crate::sim::SoloServer>,
 }
 
 impl Director {
@@ -102,8 +126,49 @@ impl Director {
         let field = SimulatedField::start(&config.scene, gcs, start)?;
         let hub = Arc::new(TrackingHub::start(field.specs.clone(), None)?);
         let origin = field.origin;
+        let mut director = Director::with(config, session, hub, Some(origin))?;
+        director._field = Some(SimulatedParts {
+            _field: Some(field),
+            _vehicle: None,
+        });
+        Ok(director)
+    }
+
+    /// Start on a configured field: the trackers of `field` (its base station is the ENU
+    /// origin), and the vehicle at `vehicle` (a Solo, or an ArduCopter SITL). With no field
+    /// configuration the subjects stand where the scene puts them and the vehicle's home is the
+    /// origin; with no vehicle the simulated Solo stands in, under the scene's first shot.
+    pub fn start_configured(
+        config: DirectorConfig,
+        field: Option<FieldConfig>,
+        vehicle: Option<SessionSettings>,
+    ) -> std::io::Result<Director> {
+        let simulated = vehicle.is_none();
+        let mut settings = vehicle.unwrap_or_else(|| {
+            SessionSettings::new(LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid URL"))
+        });
+        settings.tlog_dir = Some(config.tlog_dir.clone());
+        let session = Arc::new(Session::open(settings)?);
+        let origin = match (&field, simulated) {
+            (Some(f), _) => Some(f.base),
+            (None, true) => Some(crate::sim::solo::DEFAULT_HOME),
+            (None, false) => None,
+        };
+        let sim = if simulated {
+            let gcs = session.local_addr().expect("a UDP link has an address");
+            let start = first_shot_camera(&config).unwrap_or(config.scene.subjects[0].position_m);
+            let home = origin.expect("set for the simulated Solo");
+            Some(SimulatedParts {
+                _field: None,
+                _vehicle: Some(simulated_vehicle(gcs, start, home)?),
+            })
+        } else {
+            None
+        };
+        let specs = field.map(|f| f.trackers).unwrap_or_default();
+        let hub = Arc::new(TrackingHub::start(specs, None)?);
         let mut director = Director::with(config, session, hub, origin)?;
-        director._field = Some(field);
+        director._field = sim;
         Ok(director)
     }
 
@@ -111,7 +176,7 @@ impl Director {
         config: DirectorConfig,
         session: Arc<Session>,
         hub: Arc<TrackingHub>,
-        origin: crate::tracking::GeodeticOrigin,
+        origin: Option<crate::tracking::GeodeticOrigin>,
     ) -> std::io::Result<Director> {
         let snapshot = Snapshot {
             scene: config.scene.clone(),
@@ -122,6 +187,8 @@ impl Director {
             camera: None,
             flown_m: Vec::new(),
             log: Vec::new(),
+            warnings: Vec::new(),
+            warnings_seen: 0,
         };
         let shared = Arc::new(Shared {
             session,
@@ -175,6 +242,13 @@ impl Director {
 
     pub fn take_off(&self, height_m: f64) {
         let _ = self.commands.send(Command::TakeOff(height_m));
+    }
+
+    /// Plan the next previews at `pace` times the shortest flyable duration (at least 1).
+    pub fn set_pace(&self, pace: f64) {
+        if pace.is_finite() && pace >= 1.0 {
+            let _ = self.commands.send(Command::SetPace(pace));
+        }
     }
 
     pub fn land(&self) {

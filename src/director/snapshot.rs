@@ -7,6 +7,7 @@ use crate::core::flight::VehicleProfile;
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::Plan;
+use crate::core::projection::ScreenPoint;
 use crate::core::shots::{ShotLibrary, ShotType};
 
 /// What the console starts with.
@@ -27,12 +28,17 @@ pub struct ShotOption {
     pub shot: ShotType,
     pub primary: Option<usize>,
     pub pose: Result<CameraPose, String>,
+    /// Where the shot puts its framed point (the primary's eyes, or the mean of both) on its
+    /// frame.
+    pub target: Option<ScreenPoint>,
 }
 
 /// A planned transition, shown before anything flies.
 #[derive(Clone, Debug)]
 pub struct Preview {
     pub label: String,
+    /// The shot's target point on its frame.
+    pub target: Option<ScreenPoint>,
     pub plan: Plan,
     /// The scene it was planned in (tracked subjects, spheres with the flight margin).
     pub planning_scene: Scene,
@@ -78,4 +84,8 @@ pub struct Snapshot {
     /// Where the vehicle has been during the current or last transition.
     pub flown_m: Vec<crate::core::geometry::Vec3>,
     pub log: Vec<String>,
+    /// The latest warnings, each with its number (counted from 1 since the start).
+    pub warnings: Vec<(u64, String)>,
+    /// How many warnings there have been.
+    pub warnings_seen: u64,
 }

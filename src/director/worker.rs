@@ -27,7 +27,8 @@ use crate::link::{Session, Stream, StreamSettings, flight_guards};
 pub(crate) struct Worker {
     shared: Arc<Shared>,
     config: DirectorConfig,
-    origin: crate::tracking::GeodeticOrigin,
+    /// The ENU origin: the base station, or (with none) the vehicle's first home.
+    origin: Option<crate::tracking::GeodeticOrigin>,
     roles: Vec<String>,
     workspace: BlendWorkspace,
     stream: Option<Stream>,
@@ -38,7 +39,7 @@ impl Worker {
     pub(crate) fn new(
         shared: Arc<Shared>,
         config: DirectorConfig,
-        origin: crate::tracking::GeodeticOrigin,
+        origin: Option<crate::tracking::GeodeticOrigin>,
     ) -> Worker {
         let roles = subjects::tracked_roles(&config.scene, &shared.hub);
         Worker {
@@ -54,7 +55,7 @@ impl Worker {
 
     pub(crate) fn run(mut self, inbox: &Receiver<Command>) {
         if let Err(e) = self.connect() {
-            self.shared.log(format!("vehicle: {e}"));
+            self.shared.warn(format!("vehicle: {e}"));
         }
         self.shared.update(|s| s.flight = FlightState::Idle);
         let mut next_compose = Instant::now();
@@ -72,8 +73,8 @@ impl Worker {
         }
     }
 
-    fn connect(&self) -> Result<(), String> {
-        let session = &self.shared.session;
+    fn connect(&mut self) -> Result<(), String> {
+        let session = self.shared.session.clone();
         session
             .wait_for_heartbeat(Duration::from_secs(15))
             .map_err(|e| e.to_string())?;
@@ -88,17 +89,37 @@ impl Worker {
             "vehicle connected; GUID_TIMEOUT {} s; tlog {tlog}",
             self.config.profile.link.guid_timeout_s
         ));
+        if self.origin.is_none() {
+            // No base station: the vehicle's home as it is now is the ENU origin, for good.
+            let deadline = Instant::now() + Duration::from_secs(15);
+            while self.origin.is_none() && Instant::now() < deadline {
+                self.origin =
+                    session
+                        .state()
+                        .home
+                        .as_ref()
+                        .map(|h| crate::tracking::GeodeticOrigin {
+                            lat_deg: h.value.lat_deg,
+                            lon_deg: h.value.lon_deg,
+                            height_m: h.value.alt_msl_m,
+                        });
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            self.origin
+                .ok_or("the vehicle reports no home: no world frame")?;
+            self.shared
+                .log("no base station: the vehicle's home is the ENU origin");
+        }
         Ok(())
     }
 
     /// The world frame: the base station, with home read again (it moves when the vehicle arms).
     fn world(&self) -> Option<WorldFrame> {
         let home = self.shared.session.state().home.as_ref()?.value;
+        let origin = self.origin?;
         Some(WorldFrame {
-            origin: self.origin,
-            home_m: self
-                .origin
-                .enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
+            origin,
+            home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
         })
     }
 
@@ -158,6 +179,7 @@ impl Worker {
                 shot,
                 primary,
                 pose: Err(why.to_string()),
+                target: None,
             })
             .collect()
     }
@@ -174,14 +196,14 @@ impl Worker {
                     primary,
                     side: Some(side),
                 };
-                let pose = compose(planning, &self.config.library, &request)
-                    .map(|s| s.pose)
-                    .map_err(|e| e.to_string());
+                let composed =
+                    compose(planning, &self.config.library, &request).map_err(|e| e.to_string());
                 ShotOption {
                     label,
                     shot,
                     primary,
-                    pose,
+                    target: composed.as_ref().ok().map(|s| s.framed_screen),
+                    pose: composed.map(|s| s.pose),
                 }
             })
             .collect()
@@ -195,6 +217,7 @@ impl Worker {
                 s.take_off(height_m, Duration::from_secs(60))
             }),
             Command::Land => self.act("landing", |s| s.land().map(|_| ())),
+            Command::SetPace(pace) => self.config.profile.pace_factor = pace,
             Command::ReturnToLaunch => {
                 self.act("return to launch", |s| s.return_to_launch().map(|_| ()))
             }
@@ -216,7 +239,7 @@ impl Worker {
         let result = f(&self.shared.session);
         match result {
             Ok(()) => self.shared.log(format!("{what}: done")),
-            Err(e) => self.shared.log(format!("{what}: {e}")),
+            Err(e) => self.shared.warn(format!("{what}: {e}")),
         }
         self.shared.update(|s| {
             if matches!(s.flight, FlightState::Acting { .. }) {
@@ -259,7 +282,7 @@ impl Worker {
                     .binding_limit
                     .map_or("no binding limit", |l| l.as_str())
             )),
-            Err(e) => self.shared.log(format!("preview {label}: {e}")),
+            Err(e) => self.shared.warn(format!("preview {label}: {e}")),
         }
     }
 
@@ -292,6 +315,7 @@ impl Worker {
         .map_err(|e| e.to_string())?;
         Ok(Preview {
             label: option.label.clone(),
+            target: option.target,
             plan,
             planning_scene: planning,
             side,
@@ -347,7 +371,7 @@ impl Worker {
                 self.shared.update(|s| s.flown_m.clear());
                 self.shared.log(format!("fly {}: streaming", preview.label));
             }
-            Err(e) => self.shared.log(format!("fly: cannot stream: {e}")),
+            Err(e) => self.shared.warn(format!("fly: cannot stream: {e}")),
         }
     }
 
@@ -394,7 +418,9 @@ impl Worker {
             FlightState::Holding { .. }
         );
         match (&report.stopped, holding) {
-            (Some(_), false) => {
+            (Some(why), false) => {
+                self.shared
+                    .warn(format!("fly {label} stopped ({why}): holding"));
                 // A guard stopped it: hold, as far as the link allows.
                 hold(&self.shared);
             }
@@ -423,6 +449,6 @@ pub(crate) fn hold(shared: &Shared) {
             });
             shared.log(format!("hold: BRAKE confirmed in {ms:.0} ms"));
         }
-        Err(e) => shared.log(format!("hold: BRAKE not confirmed: {e}")),
+        Err(e) => shared.warn(format!("hold: BRAKE not confirmed: {e}")),
     }
 }

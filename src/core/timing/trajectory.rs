@@ -9,6 +9,7 @@
 
 use crate::core::flight::{FlatOutput, FlightSample};
 use crate::core::geometry::Vec3;
+use crate::core::model::CameraPose;
 use crate::core::timing::easing::smoothstep9;
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{BlendProblem, State};
@@ -137,6 +138,15 @@ impl MoveGeometry {
 }
 
 impl TrajectorySample {
+    /// The camera pose at this sample.
+    pub fn pose(&self) -> CameraPose {
+        CameraPose {
+            look_from_m: self.look_from_m,
+            look_at_m: self.look_at_m,
+            fov_rad: self.fov_rad,
+        }
+    }
+
     /// The sample as the vehicle-limit check sees it.
     pub fn flight(&self) -> FlightSample {
         FlightSample {

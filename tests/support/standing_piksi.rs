@@ -1,0 +1,35 @@
+//! A simulated RTK Piksi standing still, sending SBP to a fresh loopback port: a subject's
+//! tracker for tests that write their own field configuration.
+
+use std::net::{SocketAddr, UdpSocket};
+
+use cinepilot::core::geometry::Vec3;
+use cinepilot::sim::piksi::{
+    LinkImpairment, Motion, MotionScript, NoiseProfile, PiksiConfig, PiksiEmitter, SimPiksi,
+};
+
+/// A simulated Piksi standing at `ground_m` (ENU around the simulated Solo's origin), sending
+/// to a fresh loopback port; returns it and the port.
+pub fn standing_piksi(sender: u16, ground_m: Vec3, heading_rad: f64) -> (PiksiEmitter, u16) {
+    let port = UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .expect("a free port")
+        .port();
+    let config = PiksiConfig::new(
+        sender,
+        NoiseProfile::rtk(),
+        Motion::new(MotionScript::Standing, ground_m, heading_rad),
+        cinepilot::sim::solo::DEFAULT_HOME,
+        u64::from(sender),
+    );
+    let target: SocketAddr = format!("127.0.0.1:{port}").parse().expect("address");
+    let emitter = PiksiEmitter::spawn(
+        &sender.to_string(),
+        SimPiksi::new(config),
+        target,
+        LinkImpairment::default(),
+    )
+    .expect("the emitter starts");
+    (emitter, port)
+}
+
