@@ -47,7 +47,10 @@ fn bench_scene(c: &mut Criterion) {
         .expect("composes")
         .pose
     };
-    let (from, to) = (shot(ShotType::Apex, None), shot(ShotType::External, Some(0)));
+    let (from, to) = (
+        shot(ShotType::Apex, None),
+        shot(ShotType::External, Some(0)),
+    );
     let plan = plan_move(
         scene,
         &from,
@@ -110,7 +113,12 @@ fn bench_console_frame(c: &mut Criterion) {
     // Connect, compose, and preview the external shot of the first subject.
     let mut time_s = 0.0;
     while app.director().snapshot().flight != FlightState::Idle
-        || !app.director().snapshot().shots.iter().any(|s| s.pose.is_ok())
+        || !app
+            .director()
+            .snapshot()
+            .shots
+            .iter()
+            .any(|s| s.pose.is_ok())
     {
         assert!(started.elapsed() < Duration::from_secs(30), "no field");
         time_s += 0.05;
@@ -134,5 +142,10 @@ fn bench_console_frame(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench_scene, bench_console_frame);
+criterion_group! {
+    name = benches;
+    // No plots: plotters finds no system font on a bare machine.
+    config = Criterion::default().without_plots();
+    targets = bench_scene, bench_console_frame
+}
 criterion_main!(benches);

@@ -39,5 +39,10 @@ fn bench_shots(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_shots);
+criterion_group! {
+    name = benches;
+    // No plots: plotters finds no system font on a bare machine.
+    config = Criterion::default().without_plots();
+    targets = bench_shots
+}
 criterion_main!(benches);

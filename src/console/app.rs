@@ -155,6 +155,12 @@ impl ConsoleApp {
                 }
                 let dt = f64::from(ui.input(|i| i.stable_dt)).min(0.1);
                 preview::advance(&mut self.timeline, timing.duration_s, dt);
+                // While the move flies, the timeline shows its progress.
+                if let FlightState::Flying { sent, .. } = &snapshot.flight {
+                    self.timeline.playing = false;
+                    self.timeline.t_s =
+                        (*sent as f64 / p.plan.trajectory.rate_hz).min(timing.duration_s);
+                }
                 let profile = self.director.profile().clone();
                 Panel::bottom("preview")
                     .resizable(true)

@@ -1,5 +1,5 @@
-//! The top-down map: the subjects with their safety spheres and gaze, the line of action, the
-//! drone and where it looks, the previewed move's two basis paths (dashed, in the subjects'
+//! The top-down map: the subjects with their safety spheres and gaze, the line of action and
+//! the session's side of it, the drone and its frustum, the previewed move's two basis paths (dashed, in the subjects'
 //! colours) and its blended path, the flown path and the geofence, north up, fitted to the
 //! view.
 
@@ -19,6 +19,9 @@ const PREVIEW: Color32 = Color32::from_rgb(250, 220, 80);
 const FLOWN: Color32 = Color32::from_rgb(120, 220, 120);
 const DRONE: Color32 = Color32::WHITE;
 const FENCE: Color32 = Color32::from_rgb(230, 64, 50);
+const SIDE: Color32 = Color32::from_rgb(200, 200, 200);
+/// Length of the frustum's edges on the map, metres.
+const FRUSTUM_M: f64 = 6.0;
 /// Points per basis path drawn.
 const BASIS_STEPS: usize = 64;
 
@@ -135,7 +138,15 @@ pub fn draw(
         Stroke::new(1.5, FENCE),
     );
     if let Some(preview) = &snapshot.preview {
-        // The paper's blending figure, live: both basis paths and the blend between them.
+        let line: Vec<Pos2> = preview
+            .plan
+            .trajectory
+            .samples
+            .iter()
+            .map(|s| frame.to_screen(&s.look_from_m))
+            .collect();
+        painter.add(egui::Shape::line(line, Stroke::new(2.0, PREVIEW)));
+        // The paper's blending figure, live: both basis paths over the blend between them.
         let paths = preview.plan.problem.basis();
         for (basis, colour) in [
             (&paths.a, SUBJECT_COLOURS[0]),
@@ -151,14 +162,6 @@ pub fn draw(
                 4.0,
             ));
         }
-        let line: Vec<Pos2> = preview
-            .plan
-            .trajectory
-            .samples
-            .iter()
-            .map(|s| frame.to_screen(&s.look_from_m))
-            .collect();
-        painter.add(egui::Shape::line(line, Stroke::new(2.0, PREVIEW)));
     }
     if snapshot.flown_m.len() > 1 {
         let line: Vec<Pos2> = snapshot
@@ -177,9 +180,32 @@ pub fn draw(
     }
     if let Some(camera) = &snapshot.camera {
         let at = frame.to_screen(&camera.look_from_m);
+        // The frustum's horizontal edges, FRUSTUM_M long.
         let view = camera.look_at_m - camera.look_from_m;
-        let dir = Vec2::new(view.x as f32, -view.y as f32).normalized() * 30.0;
-        painter.arrow(at, dir, Stroke::new(1.5, DRONE));
+        let yaw = view.y.atan2(view.x);
+        for edge in [-0.5, 0.5] {
+            let a = yaw + edge * camera.fov_rad;
+            let tip = camera.look_from_m + Vec3::new(a.cos(), a.sin(), 0.0) * FRUSTUM_M;
+            painter.line_segment([at, frame.to_screen(&tip)], Stroke::new(1.0, DRONE));
+        }
         painter.circle_filled(at, 5.0, DRONE);
+    }
+    // The session's side of the line of action: an arrow along its normal, from between the
+    // subjects.
+    if let (Some(side), Some(line)) = (
+        snapshot.side,
+        crate::core::geometry::LineOfAction::through(&a, &b),
+    ) {
+        let mid = frame.to_screen(&((a + b) / 2.0));
+        let n = line.normal_into(side);
+        let arrow = Vec2::new(n.x as f32, -n.y as f32) * 40.0;
+        painter.arrow(mid, arrow, Stroke::new(1.5, SIDE));
+        painter.text(
+            mid + arrow * 1.15,
+            egui::Align2::CENTER_CENTER,
+            format!("side {:+}", side.as_i8()),
+            egui::FontId::proportional(12.0),
+            SIDE,
+        );
     }
 }

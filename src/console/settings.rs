@@ -97,7 +97,10 @@ mod tests {
     #[test]
     fn settings_saved_to_eframe_storage_come_back_on_the_next_start() {
         let mut storage = Memory::default();
-        assert_eq!(ConsoleSettings::load(Some(&storage)), ConsoleSettings::default());
+        assert_eq!(
+            ConsoleSettings::load(Some(&storage)),
+            ConsoleSettings::default()
+        );
         let mut settings = ConsoleSettings {
             pace_factor: 2.25,
             takeoff_height_m: 5.0,

@@ -105,8 +105,16 @@ mod tests {
     fn each_new_warning_shows_once_for_a_few_seconds() {
         let ctx = Context::default();
         let mut toasts = Toasts::default();
-        frame(&ctx, &mut toasts, &snapshot(&[(1, "BRAKE not confirmed")]), 0.0);
-        assert_eq!(toasts.showing().collect::<Vec<_>>(), ["BRAKE not confirmed"]);
+        frame(
+            &ctx,
+            &mut toasts,
+            &snapshot(&[(1, "BRAKE not confirmed")]),
+            0.0,
+        );
+        assert_eq!(
+            toasts.showing().collect::<Vec<_>>(),
+            ["BRAKE not confirmed"]
+        );
         // The same snapshot again adds nothing; a new warning joins it.
         let both = snapshot(&[(1, "BRAKE not confirmed"), (2, "fly stopped")]);
         frame(&ctx, &mut toasts, &both, 1.0);

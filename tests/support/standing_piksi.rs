@@ -32,4 +32,3 @@ pub fn standing_piksi(sender: u16, ground_m: Vec3, heading_rad: f64) -> (PiksiEm
     .expect("the emitter starts");
     (emitter, port)
 }
-
