@@ -241,21 +241,13 @@ fn enter_flies_the_preview_and_space_holds_in_brake() {
 #[test]
 fn a_console_on_a_field_configuration_composes_around_the_trackers() {
     use cinepilot::console::settings::Endpoints;
-    let home = cinepilot::sim::solo::DEFAULT_HOME;
     // 3 m east and 2 m north of where the scene stands them.
     let (_ana, ana_port) = standing_piksi::standing_piksi(1101, Vec3::new(3.0, 2.0, 0.0), 0.35);
     let (_leo, leo_port) = standing_piksi::standing_piksi(1102, Vec3::new(4.3, 2.0, 0.0), 2.79);
     let dir = temp_dir::TempDir::new("console", "field");
     let field = dir.write(
         "field.toml",
-        &format!(
-            "[base]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n\n\
-             [[trackers]]\nrole = \"Ana\"\nsource = \"udp://127.0.0.1:{ana_port}\"\nsender_id = 1101\n\
-             lever_arm_m = [0.0, 0.0, 0.22]\n\n\
-             [[trackers]]\nrole = \"Leo\"\nsource = \"udp://127.0.0.1:{leo_port}\"\nsender_id = 1102\n\
-             lever_arm_m = [0.0, 0.0, 0.22]\n",
-            home.lat_deg, home.lon_deg, home.height_m
-        ),
+        &standing_piksi::field_toml(&[("Ana", 1101, ana_port), ("Leo", 1102, leo_port)]),
     );
     let scene_path = cinepilot::cli::bundled_scene_path();
     let config = DirectorConfig {

@@ -70,20 +70,12 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
 /// summary says so.
 #[test]
 fn a_tracker_falling_silent_mid_transition_stops_fly_and_brakes() {
-    let home = cinepilot::sim::solo::DEFAULT_HOME;
     let (ana, ana_port) = standing_piksi(1001, Vec3::new(0.0, 0.0, 0.0), 0.35);
     let (leo, leo_port) = standing_piksi(1002, Vec3::new(1.3, 0.0, 0.0), 2.79);
     let dir = temp_dir::TempDir::new("fly_guards", "tracker");
     let field = dir.write(
         "field.toml",
-        &format!(
-            "[base]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n\n\
-             [[trackers]]\nrole = \"Ana\"\nsource = \"udp://127.0.0.1:{ana_port}\"\nsender_id = 1001\n\
-             lever_arm_m = [0.0, 0.0, 0.22]\n\n\
-             [[trackers]]\nrole = \"Leo\"\nsource = \"udp://127.0.0.1:{leo_port}\"\nsender_id = 1002\n\
-             lever_arm_m = [0.0, 0.0, 0.22]\n",
-            home.lat_deg, home.lon_deg, home.height_m
-        ),
+        &standing_piksi::field_toml(&[("Ana", 1001, ana_port), ("Leo", 1002, leo_port)]),
     );
     let tlogs = dir.0.join("tlogs");
     let mut child = Command::new(env!("CARGO_BIN_EXE_cinepilot"))

@@ -32,3 +32,20 @@ pub fn standing_piksi(sender: u16, ground_m: Vec3, heading_rad: f64) -> (PiksiEm
     .expect("the emitter starts");
     (emitter, port)
 }
+
+/// A field configuration (TOML) for trackers `(role, sender, port)`, the simulated Solo's
+/// origin as the base station, each antenna 0.22 m above the head centre.
+pub fn field_toml(trackers: &[(&str, u16, u16)]) -> String {
+    let home = cinepilot::sim::solo::DEFAULT_HOME;
+    let mut text = format!(
+        "[base]\nlat_deg = {}\nlon_deg = {}\nalt_m = {}\n",
+        home.lat_deg, home.lon_deg, home.height_m
+    );
+    for (role, sender, port) in trackers {
+        text += &format!(
+            "\n[[trackers]]\nrole = \"{role}\"\nsource = \"udp://127.0.0.1:{port}\"\n\
+             sender_id = {sender}\nlever_arm_m = [0.0, 0.0, 0.22]\n"
+        );
+    }
+    text
+}
