@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use egui::{Button, CentralPanel, Color32, Panel, RichText, Ui};
+use egui::{Button, CentralPanel, Color32, Frame, Panel, RichText, Ui};
 
 use crate::console::frames::FrameRecorder;
 use crate::console::preview::{self, Timeline};
@@ -137,11 +137,17 @@ impl ConsoleApp {
         if keys.fly && snapshot.preview.is_some() {
             self.director.fly();
         }
-        Panel::top("status").show(ui, |ui| self.top_bar(ui, &snapshot));
+        let style = ui.style().clone();
+        Panel::top("status")
+            .frame(bare(Frame::side_top_panel(&style)))
+            .show(ui, |ui| self.top_bar(ui, &snapshot));
         Panel::left("shots")
+            .frame(bare(Frame::side_top_panel(&style)))
             .resizable(true)
             .show(ui, |ui| self.shot_panel(ui, &snapshot));
-        Panel::bottom("log").show(ui, |ui| log(ui, &snapshot));
+        Panel::bottom("log")
+            .frame(bare(Frame::side_top_panel(&style)))
+            .show(ui, |ui| log(ui, &snapshot));
         let scrubbed = match &snapshot.preview {
             Some(p) => {
                 let timing = &p.plan.trajectory.timing;
@@ -163,6 +169,7 @@ impl ConsoleApp {
                 }
                 let profile = self.director.profile().clone();
                 Panel::bottom("preview")
+                    .frame(bare(Frame::side_top_panel(&style)))
                     .resizable(true)
                     .show(ui, |ui| preview::show(ui, p, &mut self.timeline, &profile));
                 sample_at(&p.plan.trajectory, self.timeline.t_s)
@@ -171,13 +178,16 @@ impl ConsoleApp {
         };
         if self.settings.show_map {
             Panel::right("map")
+                .frame(bare(Frame::side_top_panel(&style)))
                 .resizable(true)
                 .default_size(380.0)
                 .show(ui, |ui| {
                     map::draw(ui, &snapshot, scrubbed.as_ref(), self.director.profile())
                 });
         }
-        CentralPanel::default().show(ui, |ui| self.viewport(ui, &snapshot, scrubbed.as_ref()));
+        CentralPanel::default()
+            .frame(bare(Frame::central_panel(&style)))
+            .show(ui, |ui| self.viewport(ui, &snapshot, scrubbed.as_ref()));
         self.confirmation(ui);
         self.toasts.show(ui.ctx(), &snapshot);
         if let Some(frames) = &mut self.frames {
@@ -417,9 +427,22 @@ impl eframe::App for ConsoleApp {
         self.show(ui);
     }
 
+    /// The panels' colour, cleared by the GPU, so that no panel fills its area (see [`bare`]).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         self.settings.save(storage);
     }
+}
+
+/// A panel frame without its fill: the window is cleared to the panels' colour instead. On a
+/// software rasteriser every filled pixel costs (Mesa's llvmpipe fills about 25 Mpx/s here, so a
+/// full-window fill at 1280x720 takes 35 ms), and the panels would otherwise fill the window
+/// once more.
+fn bare(frame: Frame) -> Frame {
+    frame.fill(Color32::TRANSPARENT)
 }
 
 /// The sample of `trajectory` at or just before `t_s`.

@@ -66,7 +66,6 @@ pub fn draw(
 ) {
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::hover());
     let rect = response.rect;
-    painter.rect_filled(rect, 0.0, Color32::from_gray(24));
     let subjects = &snapshot.scene.subjects;
     let mut points: Vec<Vec3> = subjects
         .iter()

@@ -90,6 +90,12 @@ pub fn show(
 
 const PLOT_HEIGHT: f32 = 130.0;
 
+/// The plots' legend. The plots and their legends fill no background: on a software rasteriser
+/// every filled pixel costs (see `app::bare`).
+fn legend() -> egui_plot::Legend {
+    egui_plot::Legend::default().background_alpha(0.0)
+}
+
 fn clearance_plot(
     ui: &mut Ui,
     preview: &Preview,
@@ -98,7 +104,8 @@ fn clearance_plot(
 ) {
     Plot::new("clearance")
         .height(PLOT_HEIGHT)
-        .legend(egui_plot::Legend::default())
+        .show_background(false)
+        .legend(legend())
         .show(ui, |plot| {
             for (i, subject) in preview.planning_scene.subjects.iter().enumerate() {
                 plot.line(Line::new(
@@ -127,7 +134,8 @@ fn limits_plot(
         .height(PLOT_HEIGHT)
         .include_y(0.0)
         .include_y(1.0)
-        .legend(egui_plot::Legend::default())
+        .show_background(false)
+        .legend(legend())
         .show(ui, |plot| {
             for (limit, label) in PLOTTED {
                 let points: PlotPoints = usage
@@ -154,7 +162,8 @@ fn screen_plot(ui: &mut Ui, preview: &Preview, t: f64) {
         .height(PLOT_HEIGHT)
         .include_y(0.0)
         .include_y(1.0)
-        .legend(egui_plot::Legend::default())
+        .show_background(false)
+        .legend(legend())
         .show(ui, |plot| {
             for subject in &preview.planning_scene.subjects {
                 for (axis, label) in [(0, "x"), (1, "y")] {

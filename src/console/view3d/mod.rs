@@ -64,7 +64,6 @@ pub struct ViewInput<'a> {
 }
 
 const BACKGROUND: [f32; 4] = [0.09, 0.10, 0.11, 1.0];
-const LETTERBOX: Color32 = Color32::from_gray(12);
 
 /// The frame of one viewport draw: where it goes, how it projects.
 #[derive(Clone, Copy, Debug)]
@@ -171,7 +170,6 @@ pub fn controls(ui: &mut Ui, settings: &mut ViewSettings) {
 pub fn show(ui: &mut Ui, input: &ViewInput, settings: &mut ViewSettings) {
     let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::drag());
     let area = response.rect;
-    painter.rect_filled(area, 0.0, LETTERBOX);
     if settings.mode == ViewMode::Orbit || input.camera.is_none() {
         let drag = response.drag_delta();
         let zoom = if response.hovered() {
