@@ -90,10 +90,13 @@ pub fn show(
 
 const PLOT_HEIGHT: f32 = 130.0;
 
-/// The plots' legend. The plots and their legends fill no background: on a software rasteriser
-/// every filled pixel costs (see `app::bare`).
-fn legend() -> egui_plot::Legend {
-    egui_plot::Legend::default().background_alpha(0.0)
+/// A preview plot, with its legend. The plots and their legends fill no background: on a
+/// software rasteriser every filled pixel costs (see `app::bare`).
+fn plot(id: &str) -> Plot<'static> {
+    Plot::new(id)
+        .height(PLOT_HEIGHT)
+        .show_background(false)
+        .legend(egui_plot::Legend::default().background_alpha(0.0))
 }
 
 fn clearance_plot(
@@ -102,20 +105,16 @@ fn clearance_plot(
     clearance: &dyn Fn(usize) -> PlotPoints<'static>,
     t: f64,
 ) {
-    Plot::new("clearance")
-        .height(PLOT_HEIGHT)
-        .show_background(false)
-        .legend(legend())
-        .show(ui, |plot| {
-            for (i, subject) in preview.planning_scene.subjects.iter().enumerate() {
-                plot.line(Line::new(
-                    format!("clearance to {} (m)", subject.name),
-                    clearance(i),
-                ));
-            }
-            plot.hline(HLine::new("sphere", 0.0));
-            plot.vline(VLine::new("now", t));
-        });
+    plot("clearance").show(ui, |plot| {
+        for (i, subject) in preview.planning_scene.subjects.iter().enumerate() {
+            plot.line(Line::new(
+                format!("clearance to {} (m)", subject.name),
+                clearance(i),
+            ));
+        }
+        plot.hline(HLine::new("sphere", 0.0));
+        plot.vline(VLine::new("now", t));
+    });
 }
 
 fn limits_plot(
@@ -130,12 +129,9 @@ fn limits_plot(
         .iter()
         .map(|s| (s.t_s, limit_usage(&s.flight(), profile, spheres)))
         .collect();
-    Plot::new("limits")
-        .height(PLOT_HEIGHT)
+    plot("limits")
         .include_y(0.0)
         .include_y(1.0)
-        .show_background(false)
-        .legend(legend())
         .show(ui, |plot| {
             for (limit, label) in PLOTTED {
                 let points: PlotPoints = usage
@@ -158,12 +154,9 @@ fn screen_plot(ui: &mut Ui, preview: &Preview, t: f64) {
         .iter()
         .map(|s| (s.t_s, Projector::new(&s.pose(), aspect)))
         .collect();
-    Plot::new("screen")
-        .height(PLOT_HEIGHT)
+    plot("screen")
         .include_y(0.0)
         .include_y(1.0)
-        .show_background(false)
-        .legend(legend())
         .show(ui, |plot| {
             for subject in &preview.planning_scene.subjects {
                 for (axis, label) in [(0, "x"), (1, "y")] {
