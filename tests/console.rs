@@ -29,15 +29,20 @@ fn console(name: &str) -> (ConsoleApp, temp_dir::TempDir) {
 /// A console on the simulated field of the bundled scene `scene`.
 fn console_of(name: &str, scene: &str) -> (ConsoleApp, temp_dir::TempDir) {
     let dir = temp_dir::TempDir::new("console", name);
+    let config = config_of(scene, &dir);
+    let director = Director::start_simulated(config).expect("the simulated field starts");
+    (ConsoleApp::new(director), dir)
+}
+
+/// The director's configuration for the bundled scene `scene`, its tlogs in `dir`.
+fn config_of(scene: &str, dir: &temp_dir::TempDir) -> DirectorConfig {
     let scene_path = cinepilot::cli::bundled_scene_path().with_file_name(scene);
-    let config = DirectorConfig {
+    DirectorConfig {
         scene: load_scene(&scene_path).expect("the bundled scene"),
         library: load_shot_library(&default_shots_path()).expect("the shot library"),
         profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
         tlog_dir: dir.0.join("tlogs"),
-    };
-    let director = Director::start_simulated(config).expect("the simulated field starts");
-    (ConsoleApp::new(director), dir)
+    }
 }
 
 fn harness(app: ConsoleApp) -> Harness<'static, ConsoleApp> {
@@ -249,13 +254,7 @@ fn a_console_on_a_field_configuration_composes_around_the_trackers() {
         "field.toml",
         &standing_piksi::field_toml(&[("Ana", 1101, ana_port), ("Leo", 1102, leo_port)]),
     );
-    let scene_path = cinepilot::cli::bundled_scene_path();
-    let config = DirectorConfig {
-        scene: load_scene(&scene_path).expect("the bundled scene"),
-        library: load_shot_library(&default_shots_path()).expect("the shot library"),
-        profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
-        tlog_dir: dir.0.join("tlogs"),
-    };
+    let config = config_of("dance-duet.toml", &dir);
     let scene_ana = config.scene.subjects[0].position_m;
     // A configuration that is not there is an error naming it.
     let missing = Endpoints {

@@ -6,7 +6,7 @@ use std::time::Duration;
 use egui::{Button, CentralPanel, Color32, Frame, Panel, RichText, Ui};
 
 use crate::console::frames::FrameRecorder;
-use crate::console::preview::{self, Timeline};
+use crate::console::preview::{self, PreviewPlots, Timeline};
 use crate::console::settings::{ConsoleSettings, Endpoints};
 use crate::console::toasts::Toasts;
 use crate::console::{keys, map, status, view3d};
@@ -40,6 +40,8 @@ pub struct ConsoleApp {
     timeline: Timeline,
     /// Which preview the timeline belongs to (its label and duration).
     timeline_of: Option<(String, f64)>,
+    /// The plots of that preview.
+    plots: PreviewPlots,
     toasts: Toasts,
     /// What a reconnection starts with (`None`: the console cannot reconnect).
     reconnect: Option<DirectorConfig>,
@@ -64,6 +66,7 @@ impl ConsoleApp {
             settings: ConsoleSettings::default(),
             timeline: Timeline::default(),
             timeline_of: None,
+            plots: PreviewPlots::default(),
             toasts: Toasts::default(),
             reconnect: None,
             connect_error: None,
@@ -153,6 +156,7 @@ impl ConsoleApp {
                 let timing = &p.plan.trajectory.timing;
                 let key = (p.label.clone(), timing.duration_s);
                 if self.timeline_of.as_ref() != Some(&key) {
+                    self.plots = PreviewPlots::of(p, self.director.profile());
                     self.timeline = Timeline {
                         playing: std::mem::take(&mut self.play_next_preview),
                         ..Timeline::default()
@@ -167,11 +171,12 @@ impl ConsoleApp {
                     self.timeline.t_s =
                         (*sent as f64 / p.plan.trajectory.rate_hz).min(timing.duration_s);
                 }
-                let profile = self.director.profile().clone();
                 Panel::bottom("preview")
                     .frame(bare(Frame::side_top_panel(&style)))
                     .resizable(true)
-                    .show(ui, |ui| preview::show(ui, p, &mut self.timeline, &profile));
+                    .show(ui, |ui| {
+                        preview::show(ui, timing.duration_s, &self.plots, &mut self.timeline)
+                    });
                 sample_at(&p.plan.trajectory, self.timeline.t_s)
             }
             None => None,

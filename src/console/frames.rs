@@ -137,12 +137,9 @@ impl FrameRecorder {
         }
         if elapsed_s >= WARM_UP_S + self.measure_s && self.screenshot.is_none() {
             let mut summary = summarise(&self.intervals_s);
-            let mut ui = self.ui_s.clone();
-            ui.sort_by(f64::total_cmp);
-            summary.ui_p50_ms = ui.get(ui.len() / 2).map_or(f64::NAN, |s| s * 1e3);
-            summary.ui_p99_ms = ui
-                .get(((ui.len() as f64 - 1.0) * 0.99).round() as usize)
-                .map_or(f64::NAN, |s| s * 1e3);
+            let ui = sorted(&self.ui_s);
+            summary.ui_p50_ms = percentile_ms(&ui, 0.5);
+            summary.ui_p99_ms = percentile_ms(&ui, 0.99);
             self.finish(ctx, Ok(summary));
         }
     }
@@ -156,23 +153,30 @@ impl FrameRecorder {
 
 /// Frame-rate figures of a run of frame intervals.
 pub fn summarise(intervals_s: &[f64]) -> FrameSummary {
-    let mut sorted = intervals_s.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let at = |q: f64| {
-        sorted
-            .get(((sorted.len() as f64 - 1.0) * q).round() as usize)
-            .map_or(f64::NAN, |s| s * 1e3)
-    };
+    let sorted = sorted(intervals_s);
     let total_s: f64 = sorted.iter().sum();
     FrameSummary {
         frames: sorted.len(),
         fps: sorted.len() as f64 / total_s,
-        interval_p50_ms: at(0.5),
-        interval_p99_ms: at(0.99),
+        interval_p50_ms: percentile_ms(&sorted, 0.5),
+        interval_p99_ms: percentile_ms(&sorted, 0.99),
         interval_max_ms: sorted.last().map_or(f64::NAN, |s| s * 1e3),
         ui_p50_ms: f64::NAN,
         ui_p99_ms: f64::NAN,
     }
+}
+
+fn sorted(seconds: &[f64]) -> Vec<f64> {
+    let mut v = seconds.to_vec();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The `q` quantile (nearest rank) of sorted seconds, in milliseconds; NaN when empty.
+fn percentile_ms(sorted_s: &[f64], q: f64) -> f64 {
+    sorted_s
+        .get(((sorted_s.len() as f64 - 1.0) * q).round() as usize)
+        .map_or(f64::NAN, |s| s * 1e3)
 }
 
 fn save_png(path: &std::path::Path, image: &egui::ColorImage) -> Result<(), String> {

@@ -71,13 +71,13 @@ pub fn connect(config: DirectorConfig, endpoints: &Endpoints) -> Result<Director
 pub fn run(config: DirectorConfig, options: RunOptions) -> Result<(), String> {
     let start_on = options.endpoints.clone().unwrap_or_default();
     let director = connect(config.clone(), &start_on)?;
-    let (recorder, summary) = match options.measure_frames_s {
+    // A screenshot alone measures nothing after it (0 s).
+    let measure_s = options
+        .measure_frames_s
+        .or(options.screenshot.as_ref().map(|_| 0.0));
+    let (recorder, summary) = match measure_s {
         Some(s) => {
             let (r, slot) = FrameRecorder::new(s, options.screenshot.clone());
-            (Some(r), Some(slot))
-        }
-        None if options.screenshot.is_some() => {
-            let (r, slot) = FrameRecorder::new(0.0, options.screenshot.clone());
             (Some(r), Some(slot))
         }
         None => (None, None),

@@ -7,7 +7,7 @@ use egui::Ui;
 use egui_plot::{HLine, Line, Plot, PlotPoints, VLine};
 
 use crate::core::flight::{Limit, limit_usage};
-use crate::core::projection::Projector;
+use crate::core::projection::{Projector, ScreenPoint};
 use crate::core::transition::blend::BlendSubject;
 use crate::director::{FLIGHT_MARGIN_M, Preview};
 
@@ -38,15 +38,91 @@ pub fn advance(timeline: &mut Timeline, duration_s: f64, dt_s: f64) {
     timeline.t_s = timeline.t_s.clamp(0.0, duration_s.max(0.0));
 }
 
-/// The timeline and the plots for `preview`.
-pub fn show(
-    ui: &mut Ui,
-    preview: &Preview,
-    timeline: &mut Timeline,
-    profile: &crate::core::flight::VehicleProfile,
-) {
-    let samples = &preview.plan.trajectory.samples;
-    let duration_s = preview.plan.trajectory.timing.duration_s;
+/// A plotted line: its legend label and its `[t, value]` points.
+type Series = (String, Vec<[f64; 2]>);
+
+/// What the preview's plots draw, computed once per preview (not every frame): each subject's
+/// clearance to its true sphere, the use of each plotted limit, and each subject's eye point on
+/// the frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PreviewPlots {
+    clearance: Vec<Series>,
+    limits: Vec<Series>,
+    screen: Vec<Series>,
+}
+
+impl PreviewPlots {
+    pub fn of(preview: &Preview, profile: &crate::core::flight::VehicleProfile) -> PreviewPlots {
+        let samples = &preview.plan.trajectory.samples;
+        let subjects = &preview.planning_scene.subjects;
+        // The true spheres: the planning scene's, less the flight margin.
+        let spheres: Vec<BlendSubject> = subjects
+            .iter()
+            .map(|s| BlendSubject {
+                position_m: s.position_m,
+                d_min_m: s.d_min_m - FLIGHT_MARGIN_M,
+            })
+            .collect();
+        let clearance = subjects
+            .iter()
+            .zip(&spheres)
+            .map(|(subject, b)| {
+                let points = samples
+                    .iter()
+                    .map(|s| [s.t_s, (s.look_from_m - b.position_m).norm() - b.d_min_m])
+                    .collect();
+                (format!("clearance to {} (m)", subject.name), points)
+            })
+            .collect();
+        let usage: Vec<_> = samples
+            .iter()
+            .map(|s| (s.t_s, limit_usage(&s.flight(), profile, &spheres)))
+            .collect();
+        let limits = PLOTTED
+            .iter()
+            .map(|(limit, label)| {
+                let points = usage
+                    .iter()
+                    .map(|(t, u)| [*t, u.iter().find(|(l, _)| l == limit).map_or(0.0, |x| x.1)])
+                    .collect();
+                (format!("{label} (use of limit)"), points)
+            })
+            .collect();
+        let aspect = preview.planning_scene.camera.aspect;
+        let projected: Vec<(f64, Vec<Option<ScreenPoint>>)> = samples
+            .iter()
+            .map(|s| {
+                let projector = Projector::new(&s.pose(), aspect);
+                let eyes = subjects
+                    .iter()
+                    .map(|subject| projector.as_ref()?.project(&subject.position_m))
+                    .collect();
+                (s.t_s, eyes)
+            })
+            .collect();
+        let mut screen = Vec::new();
+        for (i, subject) in subjects.iter().enumerate() {
+            for (axis, label) in [(0, "x"), (1, "y")] {
+                let points = projected
+                    .iter()
+                    .filter_map(|(t, eyes)| {
+                        let e = eyes[i]?;
+                        Some([*t, if axis == 0 { e.x } else { e.y }])
+                    })
+                    .collect();
+                screen.push((format!("{} screen {label}", subject.name), points));
+            }
+        }
+        PreviewPlots {
+            clearance,
+            limits,
+            screen,
+        }
+    }
+}
+
+/// The timeline and the plots of a preview of `duration_s`.
+pub fn show(ui: &mut Ui, duration_s: f64, plots: &PreviewPlots, timeline: &mut Timeline) {
     ui.horizontal(|ui| {
         let label = if timeline.playing { "Pause" } else { "Play" };
         if ui.button(label).clicked() {
@@ -61,31 +137,40 @@ pub fn show(
                 .fixed_decimals(1),
         );
     });
-    // The true spheres: the planning scene's, less the flight margin.
-    let spheres: Vec<BlendSubject> = preview
-        .planning_scene
-        .subjects
-        .iter()
-        .map(|s| BlendSubject {
-            position_m: s.position_m,
-            d_min_m: s.d_min_m - FLIGHT_MARGIN_M,
-        })
-        .collect();
-    let clearance = |i: usize| -> PlotPoints<'static> {
-        samples
-            .iter()
-            .map(|s| {
-                let b = &spheres[i];
-                [s.t_s, (s.look_from_m - b.position_m).norm() - b.d_min_m]
-            })
-            .collect()
-    };
     let t = timeline.t_s;
     ui.columns(3, |columns| {
-        clearance_plot(&mut columns[0], preview, &clearance, t);
-        limits_plot(&mut columns[1], preview, profile, &spheres, t);
-        screen_plot(&mut columns[2], preview, t);
+        plot("clearance").show(&mut columns[0], |plot| {
+            lines(plot, &plots.clearance);
+            plot.hline(HLine::new("sphere", 0.0));
+            plot.vline(VLine::new("now", t));
+        });
+        plot("limits")
+            .include_y(0.0)
+            .include_y(1.0)
+            .show(&mut columns[1], |plot| {
+                lines(plot, &plots.limits);
+                plot.hline(HLine::new("limit", 1.0));
+                plot.vline(VLine::new("now", t));
+            });
+        // DESIGN section 3's screen coordinates (x from the left, y from the top), with the
+        // thirds marked.
+        plot("screen")
+            .include_y(0.0)
+            .include_y(1.0)
+            .show(&mut columns[2], |plot| {
+                lines(plot, &plots.screen);
+                for third in [1.0 / 3.0, 2.0 / 3.0] {
+                    plot.hline(HLine::new("thirds", third));
+                }
+                plot.vline(VLine::new("now", t));
+            });
     });
+}
+
+fn lines(plot: &mut egui_plot::PlotUi, series: &[Series]) {
+    for (label, points) in series {
+        plot.line(Line::new(label.as_str(), PlotPoints::from(points.clone())));
+    }
 }
 
 const PLOT_HEIGHT: f32 = 130.0;
@@ -97,85 +182,4 @@ fn plot(id: &str) -> Plot<'static> {
         .height(PLOT_HEIGHT)
         .show_background(false)
         .legend(egui_plot::Legend::default().background_alpha(0.0))
-}
-
-fn clearance_plot(
-    ui: &mut Ui,
-    preview: &Preview,
-    clearance: &dyn Fn(usize) -> PlotPoints<'static>,
-    t: f64,
-) {
-    plot("clearance").show(ui, |plot| {
-        for (i, subject) in preview.planning_scene.subjects.iter().enumerate() {
-            plot.line(Line::new(
-                format!("clearance to {} (m)", subject.name),
-                clearance(i),
-            ));
-        }
-        plot.hline(HLine::new("sphere", 0.0));
-        plot.vline(VLine::new("now", t));
-    });
-}
-
-fn limits_plot(
-    ui: &mut Ui,
-    preview: &Preview,
-    profile: &crate::core::flight::VehicleProfile,
-    spheres: &[BlendSubject],
-    t: f64,
-) {
-    let samples = &preview.plan.trajectory.samples;
-    let usage: Vec<_> = samples
-        .iter()
-        .map(|s| (s.t_s, limit_usage(&s.flight(), profile, spheres)))
-        .collect();
-    plot("limits")
-        .include_y(0.0)
-        .include_y(1.0)
-        .show(ui, |plot| {
-            for (limit, label) in PLOTTED {
-                let points: PlotPoints = usage
-                    .iter()
-                    .map(|(t, u)| [*t, u.iter().find(|(l, _)| *l == limit).map_or(0.0, |x| x.1)])
-                    .collect();
-                plot.line(Line::new(format!("{label} (use of limit)"), points));
-            }
-            plot.hline(HLine::new("limit", 1.0));
-            plot.vline(VLine::new("now", t));
-        });
-}
-
-/// Each subject's eye point on the previewed camera's frame over the move (DESIGN section 3's
-/// screen coordinates: x from the left, y from the top), with the thirds marked.
-fn screen_plot(ui: &mut Ui, preview: &Preview, t: f64) {
-    let samples = &preview.plan.trajectory.samples;
-    let aspect = preview.planning_scene.camera.aspect;
-    let projectors: Vec<(f64, Option<Projector>)> = samples
-        .iter()
-        .map(|s| (s.t_s, Projector::new(&s.pose(), aspect)))
-        .collect();
-    plot("screen")
-        .include_y(0.0)
-        .include_y(1.0)
-        .show(ui, |plot| {
-            for subject in &preview.planning_scene.subjects {
-                for (axis, label) in [(0, "x"), (1, "y")] {
-                    let points: PlotPoints = projectors
-                        .iter()
-                        .filter_map(|(t, p)| {
-                            let s = p.as_ref()?.project(&subject.position_m)?;
-                            Some([*t, if axis == 0 { s.x } else { s.y }])
-                        })
-                        .collect();
-                    plot.line(Line::new(
-                        format!("{} screen {label}", subject.name),
-                        points,
-                    ));
-                }
-            }
-            for third in [1.0 / 3.0, 2.0 / 3.0] {
-                plot.hline(HLine::new("thirds", third));
-            }
-            plot.vline(VLine::new("now", t));
-        });
 }
