@@ -2,7 +2,10 @@
 //! mesa-vulkan-drivers), headless through egui_kittest:
 //! - the GPU's picture agrees with DESIGN section 3's projection: at the screen point where
 //!   `Projector::project` puts each subject's eye point, the picture shows that subject's head in
-//!   its colour, in the sensor view and in the crop view;
+//!   its colour, in the sensor view and in the crop view, at one sample per pixel (what a
+//!   software rasteriser gets) and at four (what a GPU gets);
+//! - what the shot's crop leaves out is dimmed, and the safety spheres tint the picture, seen
+//!   from within a sphere too;
 //! - snapshots of the drone camera's view (with its overlay) and of the orbit view, compared with
 //!   the stored images in `tests/snapshots/` with a tolerance (`UPDATE_SNAPSHOTS=1` rewrites
 //!   them).
@@ -10,6 +13,7 @@
 //! The scene is fixed (the bundled duet, the close-apex shot composed from it, a planned move from
 //! a fixed start), so the pictures do not depend on any clock.
 
+use cinepilot::console::view3d::gpu::Rendering;
 use cinepilot::console::view3d::{self, ViewInput, ViewMode, ViewSettings, scene::SUBJECT_RGBA};
 use cinepilot::core::flight::VehicleProfile;
 use cinepilot::core::geometry::Vec3;
@@ -76,13 +80,30 @@ fn fixture() -> Fixture {
     }
 }
 
-/// A harness that draws the viewport of `f` with `settings`, rendered by wgpu.
-fn harness(f: &Fixture, settings: ViewSettings) -> Harness<'_, ViewSettings> {
+/// A harness that draws the viewport of `f` with `settings`, rendered by wgpu with
+/// `samples` per pixel (`None`: as the adapter's rendering says).
+fn harness_with(
+    f: &Fixture,
+    settings: ViewSettings,
+    samples: Option<u32>,
+) -> Harness<'_, ViewSettings> {
     let render_state = create_render_state(
         default_wgpu_setup(),
         eframe::egui_wgpu::RendererOptions::PREDICTABLE,
     );
-    view3d::gpu::register(&render_state);
+    match samples {
+        None => {
+            view3d::gpu::register(&render_state);
+        }
+        Some(samples) => {
+            let info = render_state.adapter.get_info();
+            let rendering = Rendering {
+                samples,
+                ..Rendering::new(&info.name, info.device_type)
+            };
+            view3d::gpu::install(&render_state, &rendering);
+        }
+    }
     let mut harness = Harness::builder()
         .with_size(SIZE)
         .renderer(WgpuTestRenderer::from_render_state(render_state))
@@ -108,6 +129,10 @@ fn harness(f: &Fixture, settings: ViewSettings) -> Harness<'_, ViewSettings> {
     harness
 }
 
+fn harness(f: &Fixture, settings: ViewSettings) -> Harness<'_, ViewSettings> {
+    harness_with(f, settings, None)
+}
+
 /// How close `pixel` is to `colour` (an sRGB colour as the scene gives it, shaded by at most the
 /// scene's light): the hue must match, whatever the shading.
 fn same_hue(pixel: [u8; 4], colour: [f32; 4]) -> bool {
@@ -127,7 +152,7 @@ fn pixel_at(image: &image::RgbaImage, frame: egui::Rect, s: &ScreenPoint, ppp: f
     image.get_pixel(x as u32, y as u32).0
 }
 
-fn check_heads_where_projected(mode: ViewMode) {
+fn check_heads_where_projected(mode: ViewMode, samples: u32) {
     let f = fixture();
     let mut settings = ViewSettings {
         mode,
@@ -138,7 +163,7 @@ fn check_heads_where_projected(mode: ViewMode) {
     settings.overlay.targets = false;
     settings.overlay.thirds = false;
     settings.layers.spheres = false;
-    let mut h = harness(&f, settings);
+    let mut h = harness_with(&f, settings, Some(samples));
     let image = h.render().expect("rendered");
     let ppp = h.ctx.pixels_per_point();
     let area = egui::Rect::from_min_size(egui::Pos2::ZERO, SIZE);
@@ -164,7 +189,7 @@ fn check_heads_where_projected(mode: ViewMode) {
         let pixel = pixel_at(&image, view.frame, &s, ppp);
         assert!(
             same_hue(pixel, colour),
-            "{mode:?}: at {}'s eye point {s:?} the picture is {pixel:?}, not its colour {colour:?}",
+            "{mode:?}, {samples} samples: at {}'s eye point {s:?} the picture is {pixel:?}, not its colour {colour:?}",
             subject.name
         );
         // And the DESIGN projection of the shot's own camera puts it at the same pixel.
@@ -194,12 +219,137 @@ fn check_heads_where_projected(mode: ViewMode) {
 
 #[test]
 fn the_gpu_draws_each_head_where_design_section_3_projects_it_on_the_sensor() {
-    check_heads_where_projected(ViewMode::DroneSensor);
+    check_heads_where_projected(ViewMode::DroneSensor, 1);
+    check_heads_where_projected(ViewMode::DroneSensor, 4);
 }
 
 #[test]
 fn the_gpu_draws_each_head_where_design_section_3_projects_it_in_the_crop() {
-    check_heads_where_projected(ViewMode::DroneCrop);
+    check_heads_where_projected(ViewMode::DroneCrop, 1);
+    check_heads_where_projected(ViewMode::DroneCrop, 4);
+}
+
+/// The sensor view of the fixture with `edit` applied to its settings (nothing drawn over the
+/// picture), its frames, and the pixel-per-point scale.
+fn sensor_view(
+    f: &Fixture,
+    edit: impl FnOnce(&mut ViewSettings),
+) -> (image::RgbaImage, view3d::ViewFrame, f32) {
+    let mut settings = ViewSettings::default();
+    settings.overlay.eyes = false;
+    settings.overlay.targets = false;
+    settings.overlay.thirds = false;
+    edit(&mut settings);
+    let mut h = harness(f, settings);
+    let image = h.render().expect("rendered");
+    let ppp = h.ctx.pixels_per_point();
+    let input = ViewInput {
+        scene: &f.scene,
+        camera: Some(&f.shot),
+        target: None,
+        planned_m: &[],
+        flown_m: &[],
+        drone: None,
+        virtual_camera: None,
+        geofence: None,
+    };
+    let area = egui::Rect::from_min_size(egui::Pos2::ZERO, SIZE);
+    let view = view3d::view_frame(area, ppp, &input, &settings).expect("a view");
+    (image, view, ppp)
+}
+
+fn luma(p: [u8; 4]) -> f32 {
+    0.299 * f32::from(p[0]) + 0.587 * f32::from(p[1]) + 0.114 * f32::from(p[2])
+}
+
+#[test]
+fn what_the_crop_leaves_out_is_dimmed() {
+    // The fixture's camera at 70% of its field of view: a crop of the sensor.
+    let mut f = fixture();
+    f.shot.fov_rad *= 0.7;
+    let (shown, view, ppp) = sensor_view(&f, |_| {});
+    let (hidden, _, _) = sensor_view(&f, |s| s.overlay.crop = false);
+    assert!(
+        view.shot_frame.width() < view.frame.width() - 4.0,
+        "the fixture's shot is cropped"
+    );
+    // Halfway between the crop's edge and the frame's, at mid-height and near the top.
+    let inset = (view.shot_frame.left() - view.frame.left()) / 2.0;
+    let x = ((view.frame.left() + inset) * ppp) as u32;
+    for y in [view.frame.center().y, view.frame.top() + 0.3 * inset] {
+        let y = (y * ppp) as u32;
+        let (dim, full) = (shown.get_pixel(x, y).0, hidden.get_pixel(x, y).0);
+        let ratio = luma(dim) / luma(full).max(1.0);
+        assert!(
+            luma(full) > 10.0 && (0.45..0.7).contains(&ratio),
+            "outside the crop at ({x}, {y}): {dim:?} dimmed, {full:?} not ({ratio:.2})"
+        );
+    }
+    // Inside the crop nothing changes.
+    let c = view.shot_frame.center();
+    let (x, y) = (
+        (c.x * ppp) as u32,
+        ((c.y - 0.4 * view.shot_frame.height()) * ppp) as u32,
+    );
+    assert_eq!(shown.get_pixel(x, y), hidden.get_pixel(x, y));
+}
+
+#[test]
+fn the_safety_spheres_tint_the_picture_from_outside_and_from_within() {
+    let f = fixture();
+    let sky = ScreenPoint {
+        x: 0.5,
+        y: 0.08,
+        depth_m: 1.0,
+    };
+    // The close apex puts the camera just outside the spheres: its tint covers nearly all of the
+    // frame, sky included. Backed off 20 m, the camera sees the spheres whole, from outside,
+    // and the sky above them is clear.
+    let far = Fixture {
+        shot: CameraPose {
+            look_from_m: f.shot.look_from_m
+                + (f.shot.look_from_m - f.shot.look_at_m).normalize() * 20.0,
+            ..f.shot
+        },
+        ..fixture()
+    };
+    // Inside the first subject's sphere, looking at the second: tinted all over.
+    let (a, b) = (
+        f.scene.subjects[0].position_m,
+        f.scene.subjects[1].position_m,
+    );
+    let inside = Fixture {
+        shot: CameraPose {
+            look_from_m: a + (a - b).normalize() * (0.5 * f.scene.subjects[0].d_min_m),
+            look_at_m: b,
+            ..f.shot
+        },
+        ..fixture()
+    };
+    for (fixture, tinted_sky) in [(&f, true), (&inside, true), (&far, false)] {
+        let (with, view, ppp) = sensor_view(fixture, |_| {});
+        let (without, _, _) = sensor_view(fixture, |s| s.layers.spheres = false);
+        let (a, b) = (
+            pixel_at(&with, view.frame, &sky, ppp),
+            pixel_at(&without, view.frame, &sky, ppp),
+        );
+        assert_eq!(
+            a != b,
+            tinted_sky,
+            "the sky: {a:?} with spheres, {b:?} without"
+        );
+        // Beside each head, inside its sphere's outline: tinted either way.
+        for subject in &fixture.scene.subjects {
+            let beside = subject.position_m + view.render.basis.right * (0.5 * subject.d_min_m);
+            if let Some(s) = view.render.project(&beside).filter(|s| s.in_frame()) {
+                let (a, b) = (
+                    pixel_at(&with, view.frame, &s, ppp),
+                    pixel_at(&without, view.frame, &s, ppp),
+                );
+                assert_ne!(a, b, "{}'s sphere is not drawn at {s:?}", subject.name);
+            }
+        }
+    }
 }
 
 /// Per-pixel colour tolerance (kittest's YIQ distance) and how many pixels may pass it: the

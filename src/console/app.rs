@@ -9,6 +9,7 @@ use crate::console::frames::FrameRecorder;
 use crate::console::preview::{self, PreviewPlots, Timeline};
 use crate::console::settings::{ConsoleSettings, Endpoints};
 use crate::console::toasts::Toasts;
+use crate::console::view3d::gpu::Rendering;
 use crate::console::{keys, map, status, view3d};
 use crate::core::geometry::Vec3;
 use crate::core::timing::TrajectorySample;
@@ -52,6 +53,8 @@ pub struct ConsoleApp {
     /// A shot to preview, and play, as soon as it can be composed (`--preview`).
     autoplay: Option<usize>,
     play_next_preview: bool,
+    /// How the viewport draws on this machine's adapter (`None`: not known).
+    rendering: Option<Rendering>,
 }
 
 /// How often the console redraws to show the director's latest state.
@@ -74,6 +77,7 @@ impl ConsoleApp {
             frames: None,
             autoplay: None,
             play_next_preview: false,
+            rendering: None,
         }
     }
 
@@ -102,6 +106,13 @@ impl ConsoleApp {
         self
     }
 
+    /// Draw for this adapter: on a software rasteriser, egui's shapes are not feathered, as
+    /// each feathered edge costs triangles and blended pixels that the CPU pays for.
+    pub fn with_rendering(mut self, rendering: Rendering) -> ConsoleApp {
+        self.rendering = Some(rendering);
+        self
+    }
+
     /// Record frame times (and a screenshot) and close after a while: see [`FrameRecorder`].
     pub fn with_frame_recorder(mut self, recorder: FrameRecorder) -> ConsoleApp {
         self.frames = Some(recorder);
@@ -119,6 +130,9 @@ impl ConsoleApp {
     /// One frame.
     pub fn show(&mut self, ui: &mut Ui) {
         let started = std::time::Instant::now();
+        if self.rendering.as_ref().is_some_and(|r| r.software) {
+            ui.ctx().tessellation_options_mut(|o| o.feathering = false);
+        }
         let keys = keys::read(ui.ctx());
         if keys.abort {
             self.abort();
@@ -365,6 +379,9 @@ impl ConsoleApp {
             }
             if let Some(e) = &self.connect_error {
                 ui.colored_label(ABORT_RED, e);
+            }
+            if let Some(r) = &self.rendering {
+                ui.label(format!("Rendering: {}", r.describe()));
             }
         });
     }

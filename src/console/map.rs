@@ -116,8 +116,9 @@ pub fn draw(
     for (subject, colour) in subjects.iter().zip(SUBJECT_COLOURS) {
         let centre = frame.to_screen(&subject.position_m);
         let radius = subject.d_min_m as f32 * frame.px_per_m;
-        painter.circle_filled(centre, radius, colour.gamma_multiply(0.15));
-        painter.circle_stroke(centre, radius, Stroke::new(1.5, colour));
+        // Outlined, not filled: a filled disc is the costliest thing on the map for a
+        // software rasteriser.
+        painter.circle_stroke(centre, radius, Stroke::new(2.0, colour));
         painter.circle_filled(centre, 4.0, colour);
         let gaze = Vec2::new(subject.gaze.x as f32, -subject.gaze.y as f32) * 18.0;
         painter.arrow(centre, gaze, Stroke::new(2.0, colour));

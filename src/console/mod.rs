@@ -95,9 +95,7 @@ pub fn run(config: DirectorConfig, options: RunOptions) -> Result<(), String> {
         "cinepilot",
         native,
         Box::new(move |cc| {
-            if let Some(render_state) = cc.wgpu_render_state.as_ref() {
-                view3d::gpu::register(render_state);
-            }
+            let rendering = cc.wgpu_render_state.as_ref().map(view3d::gpu::register);
             let mut settings = ConsoleSettings::load(cc.storage);
             if let Some(e) = cli_endpoints {
                 settings.endpoints = e;
@@ -106,6 +104,9 @@ pub fn run(config: DirectorConfig, options: RunOptions) -> Result<(), String> {
                 .connected_to(start_on)
                 .with_settings(settings)
                 .with_reconnect(config);
+            if let Some(r) = rendering {
+                app = app.with_rendering(r);
+            }
             if let Some(r) = recorder {
                 app = app.with_frame_recorder(r);
             }

@@ -1,10 +1,11 @@
 //! The viewport on the GPU (wgpu through egui_wgpu's paint callback). Owns the pipelines, the
 //! offscreen colour and depth targets and the vertex buffers.
 //!
-//! The scene is drawn in `prepare` into an offscreen target of its own (4x multisampled, with a
-//! 32-bit depth buffer), then `paint` copies it into egui's frame with one triangle. So the
-//! depth test never depends on how the host set up egui's render pass (eframe with or without
-//! a depth buffer, or egui_kittest's headless renderer, which has none).
+//! The scene is drawn in `prepare` into an offscreen target of its own (4x multisampled on a
+//! GPU, one sample on a software rasteriser; with a 32-bit depth buffer), then `paint` copies it
+//! into egui's frame with one triangle, dimming what the shot's crop leaves out on the way. So
+//! the depth test never depends on how the host set up egui's render pass (eframe with or
+//! without a depth buffer, or egui_kittest's headless renderer, which has none).
 
 use std::sync::Arc;
 
@@ -15,14 +16,64 @@ use wgpu::util::DeviceExt;
 use crate::console::view3d::camera::ClipMatrix;
 use crate::console::view3d::scene::{DrawLists, Vertex};
 
-const SAMPLES: u32 = 4;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The offscreen frame: sRGB-encoded values in a plain format, as egui keeps its colours.
 const FRAME_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// Register the viewport's GPU resources with egui's renderer; call once at start-up.
-pub fn register(render_state: &RenderState) {
-    let renderer = ViewRenderer::new(&render_state.device, render_state.target_format);
+/// How the console draws on the adapter it was given.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Rendering {
+    /// The adapter, as wgpu names it.
+    pub adapter: String,
+    /// A software rasteriser (Mesa's llvmpipe and lavapipe, WARP): the CPU pays for every pixel
+    /// and every triangle, so the viewport takes one sample per pixel and egui's shapes are not
+    /// feathered (anti-aliased).
+    pub software: bool,
+    /// Samples per pixel of the viewport's target.
+    pub samples: u32,
+}
+
+impl Rendering {
+    /// The rendering for an adapter of this name and type.
+    pub fn new(adapter: &str, device_type: wgpu::DeviceType) -> Rendering {
+        let software = device_type == wgpu::DeviceType::Cpu;
+        Rendering {
+            adapter: adapter.to_string(),
+            software,
+            samples: if software { 1 } else { 4 },
+        }
+    }
+
+    /// One line for the operator.
+    pub fn describe(&self) -> String {
+        if self.software {
+            format!(
+                "{}: a software rasteriser; {} sample per pixel, shapes not anti-aliased",
+                self.adapter, self.samples
+            )
+        } else {
+            format!("{}: {} samples per pixel", self.adapter, self.samples)
+        }
+    }
+}
+
+/// Register the viewport's GPU resources with egui's renderer, drawing as suits its adapter;
+/// call once at start-up. Returns how the viewport draws.
+pub fn register(render_state: &RenderState) -> Rendering {
+    let info = render_state.adapter.get_info();
+    let rendering = Rendering::new(&info.name, info.device_type);
+    install(render_state, &rendering);
+    rendering
+}
+
+/// Register the viewport's GPU resources with egui's renderer, drawing as `rendering` says
+/// whatever the adapter (the tests draw both sample counts on one software adapter).
+pub fn install(render_state: &RenderState, rendering: &Rendering) {
+    let renderer = ViewRenderer::new(
+        &render_state.device,
+        render_state.target_format,
+        rendering.samples,
+    );
     render_state
         .renderer
         .write()
@@ -37,6 +88,30 @@ pub struct ViewCallback {
     pub size_px: [u32; 2],
     /// The background, sRGB.
     pub clear: [f32; 4],
+    /// What the copy into egui's frame leaves undimmed (the shot's crop).
+    pub keep: Keep,
+}
+
+/// What the copy into egui's frame dims: everything outside `rect_uv` (`[left, top, right,
+/// bottom]` as fractions of the frame), by `outside_gain` on the sRGB-encoded colour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Keep {
+    pub rect_uv: [f32; 4],
+    pub outside_gain: f32,
+}
+
+impl Keep {
+    /// Nothing dimmed.
+    pub const ALL: Keep = Keep {
+        rect_uv: [0.0, 0.0, 1.0, 1.0],
+        outside_gain: 1.0,
+    };
+
+    /// The uniform block of `blit.wgsl`.
+    fn uniforms(&self) -> [f32; 8] {
+        let [l, t, r, b] = self.rect_uv;
+        [l, t, r, b, self.outside_gain, 0.0, 0.0, 0.0]
+    }
 }
 
 impl ViewCallback {
@@ -48,7 +123,9 @@ impl ViewCallback {
 
 struct Target {
     size_px: [u32; 2],
-    multisampled: wgpu::TextureView,
+    /// The multisampled colour target; `None` at one sample, where the scene is drawn into
+    /// `resolved` directly.
+    multisampled: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
     resolved: wgpu::TextureView,
     blit: wgpu::BindGroup,
@@ -97,12 +174,14 @@ impl Buffer {
 }
 
 struct ViewRenderer {
+    samples: u32,
     solids: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     translucent: wgpu::RenderPipeline,
     blit: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     uniform_group: wgpu::BindGroup,
+    blit_uniforms: wgpu::Buffer,
     blit_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     target: Option<Target>,
@@ -110,7 +189,11 @@ struct ViewRenderer {
 }
 
 impl ViewRenderer {
-    fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> ViewRenderer {
+    fn new(
+        device: &wgpu::Device,
+        target_format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> ViewRenderer {
         let scene_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("view3d scene"),
             source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
@@ -167,6 +250,8 @@ impl ViewRenderer {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology,
+                    // Both sides: from inside a sphere (a subject walking up to the drone),
+                    // its tint must still show.
                     cull_mode: None,
                     ..Default::default()
                 },
@@ -178,7 +263,7 @@ impl ViewRenderer {
                     bias: wgpu::DepthBiasState::default(),
                 }),
                 multisample: wgpu::MultisampleState {
-                    count: SAMPLES,
+                    count: samples,
                     ..Default::default()
                 },
                 fragment: Some(wgpu::FragmentState {
@@ -229,6 +314,16 @@ impl ViewRenderer {
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
             ],
         });
         let blit_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -269,13 +364,20 @@ impl ViewRenderer {
             label: Some("view3d blit"),
             ..Default::default()
         });
+        let blit_uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("view3d blit"),
+            contents: bytemuck::cast_slice(&Keep::ALL.uniforms()),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
         ViewRenderer {
+            samples,
             solids,
             lines,
             translucent,
             blit,
             uniforms,
             uniform_group,
+            blit_uniforms,
             blit_layout,
             sampler,
             target: None,
@@ -335,12 +437,17 @@ impl ViewRenderer {
                         binding: 1,
                         resource: wgpu::BindingResource::Sampler(&self.sampler),
                     },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: self.blit_uniforms.as_entire_binding(),
+                    },
                 ],
             });
             self.target = Some(Target {
                 size_px,
-                multisampled: texture("view3d msaa", FRAME_FORMAT, SAMPLES, attachment),
-                depth: texture("view3d depth", DEPTH_FORMAT, SAMPLES, attachment),
+                multisampled: (self.samples > 1)
+                    .then(|| texture("view3d msaa", FRAME_FORMAT, self.samples, attachment)),
+                depth: texture("view3d depth", DEPTH_FORMAT, self.samples, attachment),
                 resolved,
                 blit,
             });
@@ -369,6 +476,11 @@ impl CallbackTrait for ViewCallback {
             0,
             bytemuck::cast_slice(&self.clip_from_world),
         );
+        queue.write_buffer(
+            &renderer.blit_uniforms,
+            0,
+            bytemuck::cast_slice(&self.keep.uniforms()),
+        );
         let lists = [
             &self.lists.solids,
             &self.lists.lines,
@@ -384,11 +496,15 @@ impl CallbackTrait for ViewCallback {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("view3d scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &target.multisampled,
-                resolve_target: Some(&target.resolved),
+                view: target.multisampled.as_ref().unwrap_or(&target.resolved),
+                resolve_target: target.multisampled.as_ref().map(|_| &target.resolved),
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a }),
-                    store: wgpu::StoreOp::Discard,
+                    store: if target.multisampled.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
                 },
                 depth_slice: None,
             })],
@@ -432,5 +548,32 @@ impl CallbackTrait for ViewCallback {
         pass.set_pipeline(&renderer.blit);
         pass.set_bind_group(0, &target.blit, &[]);
         pass.draw(0..3, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_software_rasteriser_draws_one_sample_per_pixel() {
+        let cpu = Rendering::new("llvmpipe (LLVM 15.0.6, 256 bits)", wgpu::DeviceType::Cpu);
+        assert!(cpu.software);
+        assert_eq!(cpu.samples, 1);
+        assert!(cpu.describe().contains("software rasteriser"));
+        let gpu = Rendering::new("NVIDIA H100", wgpu::DeviceType::DiscreteGpu);
+        assert!(!gpu.software);
+        assert_eq!(gpu.samples, 4);
+        assert!(!gpu.describe().contains("software"));
+    }
+
+    #[test]
+    fn the_blit_uniforms_carry_the_kept_rectangle_and_the_gain() {
+        let keep = Keep {
+            rect_uv: [0.1, 0.2, 0.9, 0.8],
+            outside_gain: 0.5,
+        };
+        assert_eq!(keep.uniforms(), [0.1, 0.2, 0.9, 0.8, 0.5, 0.0, 0.0, 0.0]);
+        assert_eq!(Keep::ALL.uniforms()[4], 1.0);
     }
 }

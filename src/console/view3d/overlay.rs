@@ -1,9 +1,11 @@
 //! The viewport's 2D overlay, drawn by egui over the 3D frame with the same projection
 //! ([`Projector::project`], DESIGN section 3): the rule-of-thirds lines and the crop rectangle
-//! of the shot's frame, the shot's target point, and each subject's eye marker.
+//! of the shot's frame, the shot's target point, and each subject's eye marker. What the crop
+//! leaves out is dimmed by the GPU copy of the 3D frame ([`keep`]), not painted over here.
 
 use egui::{Color32, Painter, Pos2, Rect, Stroke, Vec2};
 
+use crate::console::view3d::gpu::Keep;
 use crate::core::model::Scene;
 use crate::core::projection::{Projector, ScreenPoint};
 
@@ -30,7 +32,8 @@ impl Default for OverlayToggles {
 const THIRDS: Color32 = Color32::from_rgba_premultiplied(150, 150, 150, 150);
 const CROP: Color32 = Color32::from_rgb(240, 240, 240);
 const TARGET: Color32 = Color32::from_rgb(250, 220, 80);
-const OUTSIDE_CROP: Color32 = Color32::from_rgba_premultiplied(0, 0, 0, 110);
+/// The gain on the sRGB-encoded colour outside the crop.
+const OUTSIDE_CROP_GAIN: f32 = 0.57;
 
 /// The point at screen coordinates `s` (0 to 1, DESIGN section 3) of `frame`.
 pub fn to_rect(frame: Rect, s: &ScreenPoint) -> Pos2 {
@@ -45,6 +48,21 @@ pub fn to_rect(frame: Rect, s: &ScreenPoint) -> Pos2 {
 pub fn crop_rect(frame: Rect, tan_half_crop: f64, tan_half_sensor: f64) -> Rect {
     let k = (tan_half_crop / tan_half_sensor).clamp(0.0, 1.0) as f32;
     Rect::from_center_size(frame.center(), frame.size() * k)
+}
+
+/// What of the sensor's `sensor_frame` stays undimmed: the shot's frame, where the crop is
+/// shown and leaves something out; all of it otherwise.
+pub fn keep(toggles: &OverlayToggles, sensor_frame: Rect, shot_frame: Rect) -> Keep {
+    let cropped = shot_frame.width() < sensor_frame.width() - 0.5;
+    if !(toggles.crop && cropped) || sensor_frame.area() <= 0.0 {
+        return Keep::ALL;
+    }
+    let uv = |p: Pos2| (p - sensor_frame.min) / sensor_frame.size();
+    let (min, max) = (uv(shot_frame.min), uv(shot_frame.max));
+    Keep {
+        rect_uv: [min.x, min.y, max.x, max.y],
+        outside_gain: OUTSIDE_CROP_GAIN,
+    }
 }
 
 /// What one overlay draw needs: the whole rendered frame, the shot's (cropped) frame inside it
@@ -71,10 +89,6 @@ pub fn draw(painter: &Painter, toggles: &OverlayToggles, input: &OverlayInput) {
     } = *input;
     let cropped = shot_frame.width() < sensor_frame.width() - 0.5;
     if toggles.crop && cropped {
-        // Dim what the crop leaves out, then outline it.
-        for band in outside(sensor_frame, shot_frame) {
-            painter.rect_filled(band, 0.0, OUTSIDE_CROP);
-        }
         painter.rect_stroke(
             shot_frame,
             0.0,
@@ -126,22 +140,6 @@ pub fn draw(painter: &Painter, toggles: &OverlayToggles, input: &OverlayInput) {
     }
 }
 
-/// The parts of `outer` outside `inner` (which it contains), as up to four bands.
-fn outside(outer: Rect, inner: Rect) -> [Rect; 4] {
-    [
-        Rect::from_min_max(outer.min, Pos2::new(outer.right(), inner.top())),
-        Rect::from_min_max(Pos2::new(outer.left(), inner.bottom()), outer.max),
-        Rect::from_min_max(
-            Pos2::new(outer.left(), inner.top()),
-            Pos2::new(inner.left(), inner.bottom()),
-        ),
-        Rect::from_min_max(
-            Pos2::new(inner.right(), inner.top()),
-            Pos2::new(outer.right(), inner.bottom()),
-        ),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,5 +159,20 @@ mod tests {
             },
         );
         assert_eq!(centre, frame.center());
+    }
+
+    #[test]
+    fn the_copy_dims_what_a_shown_crop_leaves_out() {
+        let frame = Rect::from_min_size(Pos2::new(10.0, 20.0), Vec2::new(160.0, 90.0));
+        let crop = crop_rect(frame, 0.5, 1.0);
+        let shown = keep(&OverlayToggles::default(), frame, crop);
+        assert_eq!(shown.rect_uv, [0.25, 0.25, 0.75, 0.75]);
+        assert!(shown.outside_gain < 1.0);
+        let hidden = OverlayToggles {
+            crop: false,
+            ..OverlayToggles::default()
+        };
+        assert_eq!(keep(&hidden, frame, crop), Keep::ALL);
+        assert_eq!(keep(&OverlayToggles::default(), frame, frame), Keep::ALL);
     }
 }
