@@ -79,6 +79,7 @@ fn bench_scene(c: &mut Criterion) {
         virtual_camera: Some(&virtual_camera),
         geofence: Some(&config.profile.geofence),
         layers: Layers::default(),
+        viewer_m: virtual_camera.look_from_m,
     };
     let lists = build(&input);
     eprintln!(

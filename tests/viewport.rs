@@ -5,7 +5,7 @@
 //!   its colour, in the sensor view and in the crop view, at one sample per pixel (what a
 //!   software rasteriser gets) and at four (what a GPU gets);
 //! - what the shot's crop leaves out is dimmed, and the safety spheres tint the picture, seen
-//!   from within a sphere too;
+//!   from outside and from within a sphere;
 //! - snapshots of the drone camera's view (with its overlay) and of the orbit view, compared with
 //!   the stored images in `tests/snapshots/` with a tolerance (`UPDATE_SNAPSHOTS=1` rewrites
 //!   them).
@@ -313,15 +313,18 @@ fn the_safety_spheres_tint_the_picture_from_outside_and_from_within() {
         },
         ..fixture()
     };
-    // Inside the first subject's sphere, looking at the second: tinted all over.
+    // Inside the first subject's sphere, looking away from the second: only the sphere around
+    // the camera can tint the sky (its inner side, as the back faces of the spheres seen from
+    // outside are culled).
     let (a, b) = (
         f.scene.subjects[0].position_m,
         f.scene.subjects[1].position_m,
     );
+    let away = (a - b).normalize();
     let inside = Fixture {
         shot: CameraPose {
-            look_from_m: a + (a - b).normalize() * (0.5 * f.scene.subjects[0].d_min_m),
-            look_at_m: b,
+            look_from_m: a + away * (0.5 * f.scene.subjects[0].d_min_m),
+            look_at_m: a + away * (2.0 * f.scene.subjects[0].d_min_m),
             ..f.shot
         },
         ..fixture()

@@ -178,6 +178,7 @@ struct ViewRenderer {
     solids: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
     translucent: wgpu::RenderPipeline,
+    enclosing: wgpu::RenderPipeline,
     blit: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     uniform_group: wgpu::BindGroup,
@@ -185,7 +186,7 @@ struct ViewRenderer {
     blit_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     target: Option<Target>,
-    buffers: [Buffer; 3],
+    buffers: [Buffer; 4],
 }
 
 impl ViewRenderer {
@@ -238,7 +239,7 @@ impl ViewRenderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
         };
-        let scene_pipeline = |topology, depth_write: bool, blend| {
+        let scene_pipeline = |topology, depth_write: bool, blend, cull_mode| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("view3d scene"),
                 layout: Some(&scene_layout),
@@ -250,9 +251,7 @@ impl ViewRenderer {
                 },
                 primitive: wgpu::PrimitiveState {
                     topology,
-                    // Both sides: from inside a sphere (a subject walking up to the drone),
-                    // its tint must still show.
-                    cull_mode: None,
+                    cull_mode,
                     ..Default::default()
                 },
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -284,16 +283,25 @@ impl ViewRenderer {
             wgpu::PrimitiveTopology::TriangleList,
             true,
             Some(wgpu::BlendState::REPLACE),
+            None,
         );
         let lines = scene_pipeline(
             wgpu::PrimitiveTopology::LineList,
             true,
             Some(wgpu::BlendState::ALPHA_BLENDING),
+            None,
         );
         let translucent = scene_pipeline(
             wgpu::PrimitiveTopology::TriangleList,
             false,
             Some(wgpu::BlendState::ALPHA_BLENDING),
+            Some(wgpu::Face::Back),
+        );
+        let enclosing = scene_pipeline(
+            wgpu::PrimitiveTopology::TriangleList,
+            false,
+            Some(wgpu::BlendState::ALPHA_BLENDING),
+            Some(wgpu::Face::Front),
         );
         let blit_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("view3d blit"),
@@ -374,6 +382,7 @@ impl ViewRenderer {
             solids,
             lines,
             translucent,
+            enclosing,
             blit,
             uniforms,
             uniform_group,
@@ -381,20 +390,10 @@ impl ViewRenderer {
             blit_layout,
             sampler,
             target: None,
-            buffers: [
-                Buffer {
-                    buffer: None,
-                    vertices: 0,
-                },
-                Buffer {
-                    buffer: None,
-                    vertices: 0,
-                },
-                Buffer {
-                    buffer: None,
-                    vertices: 0,
-                },
-            ],
+            buffers: std::array::from_fn(|_| Buffer {
+                buffer: None,
+                vertices: 0,
+            }),
         }
     }
 
@@ -485,6 +484,7 @@ impl CallbackTrait for ViewCallback {
             &self.lists.solids,
             &self.lists.lines,
             &self.lists.translucent,
+            &self.lists.enclosing,
         ];
         for (buffer, vertices) in renderer.buffers.iter_mut().zip(lists) {
             buffer.upload(device, queue, vertices);
@@ -521,7 +521,12 @@ impl CallbackTrait for ViewCallback {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &renderer.uniform_group, &[]);
-        let pipelines = [&renderer.solids, &renderer.lines, &renderer.translucent];
+        let pipelines = [
+            &renderer.solids,
+            &renderer.lines,
+            &renderer.translucent,
+            &renderer.enclosing,
+        ];
         for (pipeline, buffer) in pipelines.into_iter().zip(&renderer.buffers) {
             pass.set_pipeline(pipeline);
             buffer.draw(&mut pass);

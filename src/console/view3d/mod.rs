@@ -202,6 +202,7 @@ pub fn show(ui: &mut Ui, input: &ViewInput, settings: &mut ViewSettings) {
         virtual_camera: input.virtual_camera,
         geofence: input.geofence,
         layers: settings.layers,
+        viewer_m: view.render.look_from_m,
     });
     let size_px = [
         (view.frame.width() * ppp).round() as u32,

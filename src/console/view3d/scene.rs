@@ -19,13 +19,19 @@ pub struct Vertex {
 }
 
 /// What the GPU draws, in this order: opaque triangles, lines, then translucent triangles (depth
-/// tested, not written), so the paths and the subjects show through the spheres.
+/// tested, not written), so the paths and the subjects show through the spheres. Each sphere is
+/// tinted once, not twice: from outside, its near side (`translucent`, back faces culled); from
+/// inside, its inner side (`enclosing`, front faces culled).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DrawLists {
     pub solids: Vec<Vertex>,
     /// Pairs of vertices, one segment each.
     pub lines: Vec<Vertex>,
+    /// The spheres the viewer is outside of, their faces wound counter-clockwise seen from
+    /// outside.
     pub translucent: Vec<Vertex>,
+    /// The spheres the viewer is inside, wound as `translucent`.
+    pub enclosing: Vec<Vertex>,
 }
 
 /// Colours as `[r, g, b, a]` in sRGB, 0 to 1.
@@ -40,8 +46,8 @@ const PREVIEW: Rgba = [0.98, 0.86, 0.31, 1.0];
 const FLOWN: Rgba = [0.47, 0.86, 0.47, 1.0];
 const DRONE: Rgba = [0.95, 0.95, 0.95, 1.0];
 const FENCE: Rgba = [0.90, 0.25, 0.20, 1.0];
-/// Opacity of the safety spheres.
-const SPHERE_ALPHA: f32 = 0.16;
+/// Opacity of the safety spheres (one side of each is drawn).
+const SPHERE_ALPHA: f32 = 0.28;
 /// Half the side of the ground grid, metres, and its spacing.
 const GRID_HALF_M: f64 = 30.0;
 const GRID_STEP_M: f64 = 1.0;
@@ -86,6 +92,8 @@ pub struct SceneInput<'a> {
     pub virtual_camera: Option<&'a CameraPose>,
     pub geofence: Option<&'a Geofence>,
     pub layers: Layers,
+    /// Where the view is seen from, which decides which side of each sphere is drawn.
+    pub viewer_m: Vec3,
 }
 
 /// The draw lists of `input`.
@@ -129,7 +137,13 @@ pub fn build(input: &SceneInput) -> DrawLists {
         if input.layers.spheres {
             let mut tint = colour;
             tint[3] = SPHERE_ALPHA;
-            sphere(&mut out.translucent, &eye, subject.d_min_m, tint);
+            let inside = (input.viewer_m - eye).norm() < subject.d_min_m;
+            let list = if inside {
+                &mut out.enclosing
+            } else {
+                &mut out.translucent
+            };
+            sphere(list, &eye, subject.d_min_m, tint);
             circle(
                 &mut out.lines,
                 &eye,
@@ -345,6 +359,7 @@ mod tests {
             virtual_camera: None,
             geofence: None,
             layers: Layers::default(),
+            viewer_m: Vec3::new(0.0, -10.0, 2.0),
         };
         let all = build(&input);
         assert_eq!(all.lines.len() % 2, 0);
@@ -359,7 +374,7 @@ mod tests {
             geofence: false,
         };
         let bare = build(&input);
-        assert!(bare.translucent.is_empty());
+        assert!(bare.translucent.is_empty() && bare.enclosing.is_empty());
         assert!(bare.lines.len() < all.lines.len());
         assert_eq!(bare.solids, all.solids);
     }
@@ -375,10 +390,11 @@ mod tests {
             virtual_camera: None,
             geofence: None,
             layers: Layers::default(),
+            viewer_m: Vec3::new(0.0, -10.0, 2.0),
         };
         let lists = build(&input);
         // Each vertex lies on the sphere of the subject whose colour it has.
-        assert!(!lists.translucent.is_empty());
+        assert!(!lists.translucent.is_empty() && lists.enclosing.is_empty());
         for v in &lists.translucent {
             let p = Vec3::new(
                 f64::from(v.position_m[0]),
@@ -388,6 +404,41 @@ mod tests {
             let i = usize::from(v.colour[2] > v.colour[0]);
             let d = (p - scene.subjects[i].position_m).norm();
             assert!((d - 1.0).abs() < 1e-5, "{d}");
+        }
+    }
+
+    #[test]
+    fn a_sphere_around_the_viewer_is_drawn_from_inside_and_faces_outward() {
+        let scene = scene();
+        let input = SceneInput {
+            scene: &scene,
+            planned_m: &[],
+            flown_m: &[],
+            drone: None,
+            virtual_camera: None,
+            geofence: None,
+            layers: Layers::default(),
+            viewer_m: scene.subjects[0].position_m + Vec3::new(0.3, 0.0, 0.0),
+        };
+        let lists = build(&input);
+        assert!(!lists.enclosing.is_empty() && !lists.translucent.is_empty());
+        // Both lists are wound counter-clockwise seen from outside: each triangle's normal
+        // points away from its sphere's centre.
+        for (list, centre) in [
+            (&lists.enclosing, scene.subjects[0].position_m),
+            (&lists.translucent, scene.subjects[1].position_m),
+        ] {
+            for t in list.chunks(3) {
+                let p = t.iter().map(|v| {
+                    let [x, y, z] = v.position_m.map(f64::from);
+                    Vec3::new(x, y, z)
+                });
+                let [a, b, c]: [Vec3; 3] = p.collect::<Vec<_>>().try_into().expect("3");
+                let normal = (b - a).cross(&(c - a));
+                if normal.norm() > 1e-9 {
+                    assert!(normal.dot(&((a + b + c) / 3.0 - centre)) > 0.0);
+                }
+            }
         }
     }
 }
