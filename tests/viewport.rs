@@ -152,6 +152,20 @@ fn pixel_at(image: &image::RgbaImage, frame: egui::Rect, s: &ScreenPoint, ppp: f
     image.get_pixel(x as u32, y as u32).0
 }
 
+/// The viewport's input for the fixture's shot camera alone: its scene, nothing else drawn.
+fn bare_input(f: &Fixture) -> ViewInput<'_> {
+    ViewInput {
+        scene: &f.scene,
+        camera: Some(&f.shot),
+        target: None,
+        planned_m: &[],
+        flown_m: &[],
+        drone: None,
+        virtual_camera: None,
+        geofence: None,
+    }
+}
+
 fn check_heads_where_projected(mode: ViewMode, samples: u32) {
     let f = fixture();
     let mut settings = ViewSettings {
@@ -167,16 +181,7 @@ fn check_heads_where_projected(mode: ViewMode, samples: u32) {
     let image = h.render().expect("rendered");
     let ppp = h.ctx.pixels_per_point();
     let area = egui::Rect::from_min_size(egui::Pos2::ZERO, SIZE);
-    let input = ViewInput {
-        scene: &f.scene,
-        camera: Some(&f.shot),
-        target: None,
-        planned_m: &[],
-        flown_m: &[],
-        drone: None,
-        virtual_camera: None,
-        geofence: None,
-    };
+    let input = bare_input(&f);
     let view = view3d::view_frame(area, ppp, &input, &settings).expect("a view");
     let projector = view.render;
     for (subject, colour) in f.scene.subjects.iter().zip(SUBJECT_RGBA) {
@@ -243,16 +248,7 @@ fn sensor_view(
     let mut h = harness(f, settings);
     let image = h.render().expect("rendered");
     let ppp = h.ctx.pixels_per_point();
-    let input = ViewInput {
-        scene: &f.scene,
-        camera: Some(&f.shot),
-        target: None,
-        planned_m: &[],
-        flown_m: &[],
-        drone: None,
-        virtual_camera: None,
-        geofence: None,
-    };
+    let input = bare_input(f);
     let area = egui::Rect::from_min_size(egui::Pos2::ZERO, SIZE);
     let view = view3d::view_frame(area, ppp, &input, &settings).expect("a view");
     (image, view, ppp)

@@ -379,19 +379,24 @@ mod tests {
         assert_eq!(bare.solids, all.solids);
     }
 
-    #[test]
-    fn spheres_have_the_safety_radius() {
-        let scene = scene();
-        let input = SceneInput {
-            scene: &scene,
+    /// The scene alone, seen from `viewer_m`.
+    fn scene_only(scene: &Scene, viewer_m: Vec3) -> SceneInput<'_> {
+        SceneInput {
+            scene,
             planned_m: &[],
             flown_m: &[],
             drone: None,
             virtual_camera: None,
             geofence: None,
             layers: Layers::default(),
-            viewer_m: Vec3::new(0.0, -10.0, 2.0),
-        };
+            viewer_m,
+        }
+    }
+
+    #[test]
+    fn spheres_have_the_safety_radius() {
+        let scene = scene();
+        let input = scene_only(&scene, Vec3::new(0.0, -10.0, 2.0));
         let lists = build(&input);
         // Each vertex lies on the sphere of the subject whose colour it has.
         assert!(!lists.translucent.is_empty() && lists.enclosing.is_empty());
@@ -410,16 +415,10 @@ mod tests {
     #[test]
     fn a_sphere_around_the_viewer_is_drawn_from_inside_and_faces_outward() {
         let scene = scene();
-        let input = SceneInput {
-            scene: &scene,
-            planned_m: &[],
-            flown_m: &[],
-            drone: None,
-            virtual_camera: None,
-            geofence: None,
-            layers: Layers::default(),
-            viewer_m: scene.subjects[0].position_m + Vec3::new(0.3, 0.0, 0.0),
-        };
+        let input = scene_only(
+            &scene,
+            scene.subjects[0].position_m + Vec3::new(0.3, 0.0, 0.0),
+        );
         let lists = build(&input);
         assert!(!lists.enclosing.is_empty() && !lists.translucent.is_empty());
         // Both lists are wound counter-clockwise seen from outside: each triangle's normal
