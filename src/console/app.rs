@@ -106,8 +106,7 @@ impl ConsoleApp {
         self
     }
 
-    /// Draw for this adapter: on a software rasteriser, egui's shapes are not feathered, as
-    /// each feathered edge costs triangles and blended pixels that the CPU pays for.
+    /// Say how the viewport draws on this machine's adapter (the Connection section shows it).
     pub fn with_rendering(mut self, rendering: Rendering) -> ConsoleApp {
         self.rendering = Some(rendering);
         self
@@ -130,9 +129,6 @@ impl ConsoleApp {
     /// One frame.
     pub fn show(&mut self, ui: &mut Ui) {
         let started = std::time::Instant::now();
-        if self.rendering.as_ref().is_some_and(|r| r.software) {
-            ui.ctx().tessellation_options_mut(|o| o.feathering = false);
-        }
         let keys = keys::read(ui.ctx());
         if keys.abort {
             self.abort();

@@ -96,6 +96,13 @@ pub fn run(config: DirectorConfig, options: RunOptions) -> Result<(), String> {
         native,
         Box::new(move |cc| {
             let rendering = cc.wgpu_render_state.as_ref().map(view3d::gpu::register);
+            if let Some(r) = &rendering {
+                // On a software rasteriser each feathered edge costs triangles and blended
+                // pixels that the CPU pays for. Set both ways: egui keeps its tessellation
+                // options with the rest of its memory between runs.
+                cc.egui_ctx
+                    .tessellation_options_mut(|o| o.feathering = !r.software);
+            }
             let mut settings = ConsoleSettings::load(cc.storage);
             if let Some(e) = cli_endpoints {
                 settings.endpoints = e;

@@ -175,10 +175,8 @@ impl Buffer {
 
 struct ViewRenderer {
     samples: u32,
-    solids: wgpu::RenderPipeline,
-    lines: wgpu::RenderPipeline,
-    translucent: wgpu::RenderPipeline,
-    enclosing: wgpu::RenderPipeline,
+    /// One pipeline per draw list, in [`DrawLists::in_draw_order`]'s order.
+    pipelines: [wgpu::RenderPipeline; 4],
     blit: wgpu::RenderPipeline,
     uniforms: wgpu::Buffer,
     uniform_group: wgpu::BindGroup,
@@ -379,10 +377,7 @@ impl ViewRenderer {
         });
         ViewRenderer {
             samples,
-            solids,
-            lines,
-            translucent,
-            enclosing,
+            pipelines: [solids, lines, translucent, enclosing],
             blit,
             uniforms,
             uniform_group,
@@ -480,12 +475,7 @@ impl CallbackTrait for ViewCallback {
             0,
             bytemuck::cast_slice(&self.keep.uniforms()),
         );
-        let lists = [
-            &self.lists.solids,
-            &self.lists.lines,
-            &self.lists.translucent,
-            &self.lists.enclosing,
-        ];
+        let lists = self.lists.in_draw_order();
         for (buffer, vertices) in renderer.buffers.iter_mut().zip(lists) {
             buffer.upload(device, queue, vertices);
         }
@@ -521,13 +511,7 @@ impl CallbackTrait for ViewCallback {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &renderer.uniform_group, &[]);
-        let pipelines = [
-            &renderer.solids,
-            &renderer.lines,
-            &renderer.translucent,
-            &renderer.enclosing,
-        ];
-        for (pipeline, buffer) in pipelines.into_iter().zip(&renderer.buffers) {
+        for (pipeline, buffer) in renderer.pipelines.iter().zip(&renderer.buffers) {
             pass.set_pipeline(pipeline);
             buffer.draw(&mut pass);
         }

@@ -208,22 +208,18 @@ pub fn show(ui: &mut Ui, input: &ViewInput, settings: &mut ViewSettings) {
         (view.frame.width() * ppp).round() as u32,
         (view.frame.height() * ppp).round() as u32,
     ];
-    let drone_view = settings.mode != ViewMode::Orbit && input.camera.is_some();
-    let keep = if drone_view {
-        overlay::keep(&settings.overlay, view.frame, view.shot_frame)
-    } else {
-        gpu::Keep::ALL
-    };
     painter.add(
         gpu::ViewCallback {
             lists: Arc::new(lists),
             clip_from_world: camera::clip_matrix(&view.render),
             size_px,
             clear: BACKGROUND,
-            keep,
+            // The crop and orbit views show the shot's whole frame: nothing is dimmed.
+            keep: overlay::keep(&settings.overlay, view.frame, view.shot_frame),
         }
         .into_shape(view.frame),
     );
+    let drone_view = settings.mode != ViewMode::Orbit && input.camera.is_some();
     if drone_view {
         overlay::draw(
             &painter,

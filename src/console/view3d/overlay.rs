@@ -53,8 +53,7 @@ pub fn crop_rect(frame: Rect, tan_half_crop: f64, tan_half_sensor: f64) -> Rect 
 /// What of the sensor's `sensor_frame` stays undimmed: the shot's frame, where the crop is
 /// shown and leaves something out; all of it otherwise.
 pub fn keep(toggles: &OverlayToggles, sensor_frame: Rect, shot_frame: Rect) -> Keep {
-    let cropped = shot_frame.width() < sensor_frame.width() - 0.5;
-    if !(toggles.crop && cropped) || sensor_frame.area() <= 0.0 {
+    if !crop_shown(toggles, sensor_frame, shot_frame) || sensor_frame.area() <= 0.0 {
         return Keep::ALL;
     }
     let uv = |p: Pos2| (p - sensor_frame.min) / sensor_frame.size();
@@ -63,6 +62,11 @@ pub fn keep(toggles: &OverlayToggles, sensor_frame: Rect, shot_frame: Rect) -> K
         rect_uv: [min.x, min.y, max.x, max.y],
         outside_gain: OUTSIDE_CROP_GAIN,
     }
+}
+
+/// Whether the crop is shown: asked for, and leaving part of the sensor's frame out.
+fn crop_shown(toggles: &OverlayToggles, sensor_frame: Rect, shot_frame: Rect) -> bool {
+    toggles.crop && shot_frame.width() < sensor_frame.width() - 0.5
 }
 
 /// What one overlay draw needs: the whole rendered frame, the shot's (cropped) frame inside it
@@ -87,8 +91,7 @@ pub fn draw(painter: &Painter, toggles: &OverlayToggles, input: &OverlayInput) {
         target,
         colours,
     } = *input;
-    let cropped = shot_frame.width() < sensor_frame.width() - 0.5;
-    if toggles.crop && cropped {
+    if crop_shown(toggles, sensor_frame, shot_frame) {
         painter.rect_stroke(
             shot_frame,
             0.0,

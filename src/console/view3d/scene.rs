@@ -34,6 +34,18 @@ pub struct DrawLists {
     pub enclosing: Vec<Vertex>,
 }
 
+impl DrawLists {
+    /// The lists in the order they are drawn: solids, lines, translucent, enclosing.
+    pub fn in_draw_order(&self) -> [&[Vertex]; 4] {
+        [
+            &self.solids,
+            &self.lines,
+            &self.translucent,
+            &self.enclosing,
+        ]
+    }
+}
+
 /// Colours as `[r, g, b, a]` in sRGB, 0 to 1.
 pub type Rgba = [f32; 4];
 
