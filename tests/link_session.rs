@@ -37,8 +37,10 @@ struct FakeVehicle {
     addr: SocketAddr,
     mode: Arc<AtomicU32>,
     received: Received,
-    /// Stop sending anything (the vehicle's radio dies).
+    /// The autopilot stops sending anything (it dies; its gimbal may go on).
     mute: Arc<AtomicBool>,
+    /// A MAVLink gimbal on the same system beats too (component 154, custom_mode 0).
+    gimbal: Arc<AtomicBool>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -60,6 +62,23 @@ const VEHICLE: MavHeader = MavHeader {
     sequence: 0,
 };
 
+const GIMBAL: MavHeader = MavHeader {
+    system_id: 1,
+    component_id: 154,
+    sequence: 0,
+};
+
+fn gimbal_heartbeat() -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: MavType::MAV_TYPE_GIMBAL,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: MavModeFlag::empty(),
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
+}
+
 impl FakeVehicle {
     fn start(ignore_first: u32, junk: Vec<u8>) -> FakeVehicle {
         let socket = UdpSocket::bind("127.0.0.1:0").expect("bind");
@@ -71,7 +90,9 @@ impl FakeVehicle {
         let received = Arc::new(Mutex::new(Vec::new()));
         let stop = Arc::new(AtomicBool::new(false));
         let mute = Arc::new(AtomicBool::new(false));
+        let gimbal = Arc::new(AtomicBool::new(false));
         let (m, r, s, quiet) = (mode.clone(), received.clone(), stop.clone(), mute.clone());
+        let with_gimbal = gimbal.clone();
         let thread = std::thread::spawn(move || {
             let mut framer = MavFramer::new();
             let mut peer = None;
@@ -111,10 +132,14 @@ impl FakeVehicle {
                 }
                 if let Some(p) = peer
                     && Instant::now() >= next_beat
-                    && !quiet.load(Ordering::SeqCst)
                 {
-                    let beat = heartbeat(m.load(Ordering::SeqCst));
-                    let _ = socket.send_to(&encode_v2(VEHICLE, &beat), p);
+                    if !quiet.load(Ordering::SeqCst) {
+                        let beat = heartbeat(m.load(Ordering::SeqCst));
+                        let _ = socket.send_to(&encode_v2(VEHICLE, &beat), p);
+                    }
+                    if with_gimbal.load(Ordering::SeqCst) {
+                        let _ = socket.send_to(&encode_v2(GIMBAL, &gimbal_heartbeat()), p);
+                    }
                     next_beat = Instant::now() + Duration::from_millis(100);
                 }
             }
@@ -124,6 +149,7 @@ impl FakeVehicle {
             mode,
             received,
             mute,
+            gimbal,
             stop,
             thread: Some(thread),
         }
@@ -169,6 +195,10 @@ fn heartbeats_flow_both_ways_and_a_mode_change_is_confirmed_by_the_heartbeat() {
         .expect("guided");
     assert!(took < Duration::from_secs(2), "{took:?}");
     assert_eq!(vehicle.mode.load(Ordering::SeqCst), 4);
+    // A gimbal's heartbeat (custom_mode 0, STABILIZE's number) does not change the mode.
+    vehicle.gimbal.store(true, Ordering::SeqCst);
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(session.state().mode(), Some(CopterMode::Guided));
     let gcs_beats = vehicle
         .count(|m| matches!(m, MavMessage::HEARTBEAT(h) if h.mavtype == MavType::MAV_TYPE_GCS));
     assert!(gcs_beats >= 1);
@@ -309,6 +339,8 @@ fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
     )
     .expect("streams");
     std::thread::sleep(Duration::from_millis(300));
+    // The autopilot falls silent; its gimbal's heartbeats do not keep the link alive.
+    vehicle.gimbal.store(true, Ordering::SeqCst);
     vehicle.mute.store(true, Ordering::SeqCst);
     let report = stream.join();
     let reason = report.stopped.clone().expect("stopped by the guard");

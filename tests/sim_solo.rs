@@ -649,18 +649,24 @@ fn land_lands_and_disarms() {
 #[test]
 fn the_gimbal_follows_the_gimbal_manager() {
     let (mut gcs, server) = Gcs::fly(|_| {});
-    gcs.send(&MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(
-        GIMBAL_MANAGER_SET_PITCHYAW_DATA {
+    let pitch_yaw = |pitch_deg: f32, yaw_rad: f32| {
+        MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(GIMBAL_MANAGER_SET_PITCHYAW_DATA {
             flags: GimbalManagerFlags::empty(),
-            pitch: (-30f32).to_radians(),
-            yaw: f32::NAN,
+            pitch: pitch_deg.to_radians(),
+            yaw: yaw_rad,
             pitch_rate: f32::NAN,
             yaw_rate: f32::NAN,
             target_system: 1,
             target_component: 1,
             gimbal_device_id: 0,
-        },
-    ));
+        })
+    };
+    // As ArduCopter's AP_Mount: a pitch without a yaw is not an angle command, and is dropped.
+    gcs.send(&pitch_yaw(-45.0, f32::NAN));
+    sleep_s(1.0);
+    assert!(server.truth().gimbal_pitch_rad.abs() < 1e-6);
+    // Pitch with the yaw straight ahead in the vehicle's frame, as cinepilot sends it.
+    gcs.send(&pitch_yaw(-30.0, 0.0));
     sleep_s(1.0);
     gcs.drain();
     let pitch_cdeg = gcs

@@ -79,14 +79,14 @@ impl Worker {
             .wait_for_heartbeat(Duration::from_secs(15))
             .map_err(|e| e.to_string())?;
         session.request_telemetry().map_err(|e| e.to_string())?;
-        session
+        let guid_was_s = session
             .configure_guided_timeout(self.config.profile.link.guid_timeout_s)
             .map_err(|e| e.to_string())?;
         let tlog = session
             .tlog_path()
             .map_or_else(|| "none".to_string(), |p| p.display().to_string());
         self.shared.log(format!(
-            "vehicle connected; GUID_TIMEOUT {} s; tlog {tlog}",
+            "vehicle connected; GUID_TIMEOUT was {guid_was_s} s, now {} s; tlog {tlog}",
             self.config.profile.link.guid_timeout_s
         ));
         if self.origin.is_none() {

@@ -17,7 +17,7 @@ use arc_swap::ArcSwap;
 use crossbeam_channel::{Receiver, Sender};
 use mavlink::dialects::ardupilotmega::{
     COMMAND_LONG_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavParamType,
-    MavResult, MavState, MavType, PARAM_SET_DATA,
+    MavResult, MavState, MavType, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
 use mavlink::{MavHeader, SigningData};
 
@@ -374,11 +374,39 @@ impl Session {
         self.mode_until_confirmed(CopterMode::Brake, timeout, ABORT_RETRY_EVERY)
     }
 
+    /// Read a parameter (PARAM_REQUEST_READ by name, re-sent until its PARAM_VALUE arrives).
+    pub fn read_param(&self, name: &str, timeout: Duration) -> Result<f32, LinkError> {
+        let target = self.vehicle();
+        let started = Instant::now();
+        let until = started + timeout;
+        while Instant::now() < until {
+            self.send(&MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+                param_index: -1,
+                target_system: target.system_id,
+                target_component: target.component_id,
+                param_id: param_id(name).into(),
+            }))?;
+            let retry_at = Instant::now() + RETRY_EVERY;
+            while Instant::now() < retry_at.min(until) {
+                if let Some(p) = &self.state().last_param
+                    && p.at >= started
+                    && p.value.0 == name
+                {
+                    return Ok(p.value.1);
+                }
+                std::thread::sleep(Duration::from_millis(2));
+            }
+        }
+        Err(LinkError::Timeout {
+            what: format!("reading {name}"),
+            timeout_s: timeout.as_secs_f64(),
+        })
+    }
+
     /// Set a parameter, confirmed by its PARAM_VALUE.
     pub fn set_param(&self, name: &str, value: f32, timeout: Duration) -> Result<(), LinkError> {
         let target = self.vehicle();
-        let mut id = [0u8; 16];
-        id[..name.len().min(16)].copy_from_slice(&name.as_bytes()[..name.len().min(16)]);
+        let id = param_id(name);
         let started = Instant::now();
         let until = started + timeout;
         while Instant::now() < until {
@@ -455,10 +483,16 @@ impl Session {
         Ok(())
     }
 
-    /// Set GUID_TIMEOUT to the profile's value, confirmed by PARAM_VALUE: how long the vehicle
-    /// carries the last setpoint on when setpoints stop.
-    pub fn configure_guided_timeout(&self, timeout_s: f64) -> Result<(), LinkError> {
-        self.set_param("GUID_TIMEOUT", timeout_s as f32, Duration::from_secs(5))
+    /// Read GUID_TIMEOUT (how long the vehicle carries the last setpoint on when setpoints
+    /// stop) and set it to the profile's value, confirmed by PARAM_VALUE. Returns the value
+    /// the vehicle had, in seconds; an equal value is not written again.
+    pub fn configure_guided_timeout(&self, timeout_s: f64) -> Result<f64, LinkError> {
+        let timeout = Duration::from_secs(5);
+        let was_s = self.read_param("GUID_TIMEOUT", timeout)?;
+        if (was_s - timeout_s as f32).abs() > 1e-6 {
+            self.set_param("GUID_TIMEOUT", timeout_s as f32, timeout)?;
+        }
+        Ok(f64::from(was_s))
     }
 
     /// Arm, explicitly (the console never arms by itself).
@@ -596,14 +630,19 @@ fn read_loop(shared: &Shared) {
                 continue;
             }
             let from_vehicle = frame.header.system_id == u32::from(vehicle.system_id);
-            if !from_vehicle {
+            // Only the autopilot's heartbeat says the mode and arming: a gimbal's or a
+            // companion computer's (custom_mode 0) must not overwrite them, nor keep the
+            // link alive once the autopilot has gone quiet.
+            let other_heartbeat = matches!(frame.message, MavMessage::HEARTBEAT(_))
+                && frame.header.component_id != vehicle.component_id;
+            if !from_vehicle || other_heartbeat {
                 continue;
             }
             let before = state.mode();
             state.update(&frame.message, Instant::now());
             changed = true;
             match &frame.message {
-                MavMessage::HEARTBEAT(_) if frame.header.component_id == vehicle.component_id => {
+                MavMessage::HEARTBEAT(_) => {
                     if lost {
                         lost = false;
                         let _ = shared.events.send(LinkEvent::Connected);
@@ -640,6 +679,14 @@ fn read_loop(shared: &Shared) {
             let _ = shared.events.send(LinkEvent::Lost);
         }
     }
+}
+
+/// A parameter's name as MAVLink's 16-byte, zero-padded id.
+fn param_id(name: &str) -> [u8; 16] {
+    let mut id = [0u8; 16];
+    let n = name.len().min(16);
+    id[..n].copy_from_slice(&name.as_bytes()[..n]);
+    id
 }
 
 /// Whether a frame passes the signing policy (always, when signing is off).

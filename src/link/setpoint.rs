@@ -124,10 +124,12 @@ pub fn gimbal_target(
     match command {
         GimbalCommand::ManagerV2 => {
             MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(GIMBAL_MANAGER_SET_PITCHYAW_DATA {
-                // Yaw follows the vehicle (not locked to north): only the pitch is commanded.
+                // Yaw in the vehicle's frame (not locked to north), straight ahead: the vehicle's
+                // own yaw points the camera. ArduCopter's AP_Mount takes an angle only when both
+                // pitch and yaw are given (a NaN yaw drops the whole message).
                 flags: GimbalManagerFlags::empty(),
                 pitch: sample.gimbal_pitch_rad as f32,
-                yaw: f32::NAN,
+                yaw: 0.0,
                 pitch_rate: f32::NAN,
                 yaw_rate: f32::NAN,
                 target_system: target.system_id,
@@ -161,5 +163,38 @@ mod tests {
         assert!((ned_yaw_rad(0.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert!(ned_yaw_rad(std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert_eq!(enu_to_ned(&Vec3::new(1.0, 2.0, 3.0)), [2.0, 1.0, -3.0]);
+    }
+
+    #[test]
+    fn the_gimbal_manager_gets_an_angle_command_arducopter_accepts() {
+        let z = Vec3::zeros();
+        let sample = TrajectorySample {
+            t_s: 0.0,
+            look_from_m: z,
+            velocity_m_s: z,
+            acceleration_m_s2: z,
+            jerk_m_s3: z,
+            look_at_m: z,
+            yaw_rad: 1.0,
+            yaw_rate_rad_s: 0.1,
+            gimbal_pitch_rad: -0.5,
+            gimbal_rate_rad_s: 0.05,
+            view_pitch_rad: -0.5,
+            fov_rad: 1.0,
+        };
+        let target = Target {
+            system_id: 1,
+            component_id: 1,
+        };
+        let MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(m) =
+            gimbal_target(&sample, GimbalCommand::ManagerV2, target)
+        else {
+            panic!("not a gimbal manager message");
+        };
+        // AP_Mount uses the angles only when pitch and yaw are both numbers, and drops a
+        // message that also carries both rates.
+        assert_eq!((m.pitch, m.yaw), (-0.5, 0.0));
+        assert!(m.pitch_rate.is_nan() && m.yaw_rate.is_nan());
+        assert!(!m.flags.contains(GimbalManagerFlags::GIMBAL_MANAGER_FLAGS_YAW_LOCK));
     }
 }

@@ -10,7 +10,10 @@
 //!
 //! Abort-and-hold ([`abort_and_hold`]) sets the flag, which the stream sees before its next
 //! send, and switches the vehicle to BRAKE from the calling thread, never queued behind a
-//! setpoint, re-sent until the heartbeat confirms it.
+//! setpoint, re-sent until the heartbeat confirms it. The flag is set under the same lock the
+//! stream holds from its last look at the flag until its setpoints have left, so no setpoint
+//! can follow the BRAKE request onto the wire; the abort waits at most for one send in
+//! progress (microseconds).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -70,22 +73,42 @@ pub struct StreamReport {
 
 /// A running stream.
 pub struct Stream {
-    abort: Arc<AtomicBool>,
+    abort: Arc<AbortGate>,
     progress: Arc<Mutex<StreamProgress>>,
     thread: Option<JoinHandle<StreamReport>>,
 }
 
-/// The flag that stops a stream; cheap to clone and to set from any thread.
+/// The abort flag, and the lock that keeps it from being set while a tick's setpoints are
+/// between the stream's last look at the flag and the wire.
+#[derive(Debug, Default)]
+struct AbortGate {
+    aborted: AtomicBool,
+    sending: Mutex<()>,
+}
+
+impl AbortGate {
+    fn abort(&self) {
+        let _sending = self.sending.lock().unwrap_or_else(PoisonError::into_inner);
+        self.aborted.store(true, Ordering::SeqCst);
+    }
+
+    fn is_aborted(&self) -> bool {
+        self.aborted.load(Ordering::SeqCst)
+    }
+}
+
+/// What stops a stream; cheap to clone and to use from any thread. Once `abort` returns, the
+/// stream sends nothing more.
 #[derive(Clone, Debug)]
-pub struct AbortHandle(Arc<AtomicBool>);
+pub struct AbortHandle(Arc<AbortGate>);
 
 impl AbortHandle {
     pub fn abort(&self) {
-        self.0.store(true, Ordering::SeqCst);
+        self.0.abort();
     }
 
     pub fn is_aborted(&self) -> bool {
-        self.0.load(Ordering::SeqCst)
+        self.0.is_aborted()
     }
 }
 
@@ -97,7 +120,7 @@ impl Stream {
         settings: StreamSettings,
         guard: Option<Guard>,
     ) -> std::io::Result<Stream> {
-        let abort = Arc::new(AtomicBool::new(false));
+        let abort = Arc::new(AbortGate::default());
         let progress = Arc::new(Mutex::new(StreamProgress {
             planned: trajectory.samples.len(),
             ..StreamProgress::default()
@@ -139,7 +162,7 @@ impl Stream {
 impl Drop for Stream {
     fn drop(&mut self) {
         if let Some(t) = self.thread.take() {
-            self.abort.store(true, Ordering::SeqCst);
+            self.abort.abort();
             let _ = t.join();
         }
     }
@@ -171,7 +194,7 @@ fn run(
     trajectory: &TimedTrajectory,
     settings: &StreamSettings,
     mut guard: Option<Guard>,
-    abort: &AtomicBool,
+    abort: &AbortGate,
     progress: &Mutex<StreamProgress>,
 ) -> StreamReport {
     let period = Duration::from_secs_f64(1.0 / trajectory.rate_hz);
@@ -186,7 +209,7 @@ fn run(
     for (k, sample) in trajectory.samples.iter().enumerate() {
         let due = start + period * k as u32;
         loop {
-            if abort.load(Ordering::SeqCst) {
+            if abort.is_aborted() {
                 report.stopped = Some("aborted".into());
                 break;
             }
@@ -205,18 +228,25 @@ fn run(
                 })
             })
         {
-            abort.store(true, Ordering::SeqCst);
+            abort.abort();
             report.stopped = Some(reason);
         }
         if report.stopped.is_some() {
             break;
         }
-        let sent_at = Instant::now();
         let position = position_target(sample, &settings.world, target, session.uptime_ms());
         let gimbal = gimbal_target(sample, settings.gimbal, target);
-        if let Err(e) = session.send(&position).and_then(|()| session.send(&gimbal)) {
-            report.stopped = Some(format!("cannot send setpoints: {e}"));
-            break;
+        let sent_at = Instant::now();
+        {
+            let _sending = abort.sending.lock().unwrap_or_else(PoisonError::into_inner);
+            if abort.is_aborted() {
+                report.stopped = Some("aborted".into());
+                break;
+            }
+            if let Err(e) = session.send(&position).and_then(|()| session.send(&gimbal)) {
+                report.stopped = Some(format!("cannot send setpoints: {e}"));
+                break;
+            }
         }
         jitters_ms.push(sent_at.saturating_duration_since(due).as_secs_f64() * 1000.0);
         report.sent += 1;

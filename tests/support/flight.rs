@@ -25,9 +25,16 @@ pub fn airborne(session_url: &str, gcs: Option<SocketAddr>) -> (Arc<Session>, So
         .wait_for_heartbeat(Duration::from_secs(10))
         .expect("heartbeat");
     session.request_telemetry().expect("telemetry");
-    session
+    // Read first (ArduCopter's default, 3 s, as the simulated Solo boots), then set and
+    // confirmed; the vehicle reads back the new value.
+    let was_s = session
         .configure_guided_timeout(1.0)
         .expect("GUID_TIMEOUT confirmed");
+    assert_eq!(was_s, 3.0);
+    let now_s = session
+        .read_param("GUID_TIMEOUT", Duration::from_secs(5))
+        .expect("GUID_TIMEOUT read back");
+    assert_eq!(now_s, 1.0);
     session
         .take_off(5.0, Duration::from_secs(30))
         .expect("take-off");

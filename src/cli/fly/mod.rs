@@ -183,9 +183,13 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
     eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
     session.request_telemetry().map_err(fail)?;
-    session
+    let guid_was_s = session
         .configure_guided_timeout(profile.link.guid_timeout_s)
         .map_err(fail)?;
+    eprintln!(
+        "fly: GUID_TIMEOUT was {guid_was_s} s, now {} s",
+        profile.link.guid_timeout_s
+    );
     let deadline = Instant::now() + CONNECT_TIMEOUT;
     while session.state().position.is_none() || session.state().home.is_none() {
         if Instant::now() > deadline {

@@ -17,7 +17,9 @@
 //!   DISARM_DELAY, disarms.
 //! - BRAKE: stops as hard as BRAKE_MODE_DECEL_RATE (7.5 m/s^2) and the lean limit allow (90 % of
 //!   g tan ANGLE_MAX, the rest left to the feedback), jerk limited by the body-rate limit, then
-//!   holds where it stopped; vertical speed held at zero.
+//!   holds where it stopped. Vertically its climb rate is shaped to zero as ArduCopter's
+//!   `shape_vel_accel` does, with gain PSC_JERK_Z / BRAKE_MODE_DECEL_RATE: at the speeds flown
+//!   that decays with a 1.5 s time constant, so a climb goes on about 1.5 s times its rate.
 //! - LAND: holds position and descends at LAND_SPEED_HIGH (0 = WPNAV_SPEED_DN) above
 //!   LAND_ALT_LOW, LAND_SPEED below; disarms once landed.
 //! - RTL: climbs to max(RTL_ALT, current + RTL_CLIMB_MIN) (never down), flies home at RTL_SPEED

@@ -17,7 +17,7 @@
 #![allow(deprecated)]
 
 use mavlink::dialects::ardupilotmega::{
-    COMMAND_INT_DATA, COMMAND_LONG_DATA, MavCmd, MavMessage, MavModeFlag, MavMountMode, MavResult,
+    COMMAND_INT_DATA, COMMAND_LONG_DATA, GIMBAL_MANAGER_SET_PITCHYAW_DATA, MavCmd, MavMessage, MavModeFlag, MavMountMode, MavResult,
     MavSeverity,
 };
 
@@ -127,9 +127,15 @@ impl SimSolo {
                 MavResult::MAV_RESULT_ACCEPTED
             }
             MavCmd::MAV_CMD_DO_MOUNT_CONTROL => self.mount_control(&p),
+            // param1-4: pitch and yaw (degrees), their rates (degrees per second).
             MavCmd::MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW => {
-                self.gimbal_pitch(f64::from(p[0]).to_radians(), f64::from(p[2]).to_radians());
-                MavResult::MAV_RESULT_ACCEPTED
+                let [pitch, yaw, pitch_rate, yaw_rate] =
+                    [p[0], p[1], p[2], p[3]].map(|d| f64::from(d).to_radians());
+                if self.gimbal_pitch_yaw(pitch, yaw, pitch_rate, yaw_rate) {
+                    MavResult::MAV_RESULT_ACCEPTED
+                } else {
+                    MavResult::MAV_RESULT_FAILED
+                }
             }
             _ => MavResult::MAV_RESULT_UNSUPPORTED,
         };
@@ -157,12 +163,28 @@ impl SimSolo {
     }
 
     /// Point the gimbal at `pitch_rad`, or (NaN pitch) tilt it at `rate_rad_s`.
-    pub(super) fn gimbal_pitch(&mut self, pitch_rad: f64, rate_rad_s: f64) {
-        if pitch_rad.is_finite() {
-            self.gimbal.point(pitch_rad);
-        } else if rate_rad_s.is_finite() {
-            self.gimbal.tilt_at(rate_rad_s);
+    /// GIMBAL_MANAGER_SET_PITCHYAW as ArduCopter's AP_Mount takes it: dropped when it carries
+    /// both angles and both rates, otherwise as the command.
+    pub(super) fn gimbal_manager(&mut self, m: &GIMBAL_MANAGER_SET_PITCHYAW_DATA) {
+        let all = [m.pitch, m.yaw, m.pitch_rate, m.yaw_rate];
+        if all.iter().any(|v| v.is_nan()) {
+            let [pitch, yaw, pitch_rate, yaw_rate] = all.map(f64::from);
+            self.gimbal_pitch_yaw(pitch, yaw, pitch_rate, yaw_rate);
         }
+    }
+
+    /// The gimbal manager's rule (AP_Mount): angles when pitch and yaw are both numbers, else
+    /// rates when both rates are, else nothing (false). Radians; the yaw itself is not
+    /// simulated (the camera looks along the vehicle).
+    fn gimbal_pitch_yaw(&mut self, pitch: f64, yaw: f64, pitch_rate: f64, yaw_rate: f64) -> bool {
+        if !(pitch.is_nan() || yaw.is_nan()) {
+            self.gimbal.point(pitch);
+        } else if !(pitch_rate.is_nan() || yaw_rate.is_nan()) {
+            self.gimbal.tilt_at(pitch_rate);
+        } else {
+            return false;
+        }
+        true
     }
 
     /// DO_MOUNT_CONTROL: param7 the mount mode (0 RETRACT and 1 NEUTRAL level the camera, other

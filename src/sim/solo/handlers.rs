@@ -76,7 +76,7 @@ impl SimSolo {
                 Vec::new()
             }
             MavMessage::GIMBAL_MANAGER_SET_PITCHYAW(m) if self.for_me(m.target_system) => {
-                self.gimbal_pitch(f64::from(m.pitch), f64::from(m.pitch_rate));
+                self.gimbal_manager(m);
                 Vec::new()
             }
             _ => Vec::new(),

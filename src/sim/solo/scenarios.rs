@@ -550,3 +550,46 @@ fn stabilize_without_a_throttle_falls_and_crashes() {
     assert!(texts.iter().any(|t| t.starts_with("Crash")), "{texts:?}");
     assert!(!sim.armed() && sim.truth().on_ground);
 }
+
+/// BRAKE stops a climb or a descent as ArduCopter's vertical shaping does: `shape_vel_accel`
+/// pulls the desired climb rate to zero with gain PSC_JERK_Z / BRAKE_MODE_DECEL_RATE
+/// (5 / 7.5 per second), linear at these speeds, so the climb rate decays with a time constant
+/// of 1.5 s and the vehicle goes on about 1.5 s times its climb rate before it holds.
+#[test]
+fn brake_stops_a_climb_or_a_descent_as_arducopters_vertical_shaping_does() {
+    let tau_s = 7.5 / 5.0;
+    for climb_m_s in [1.5f64, -1.5] {
+        let mut sim = airborne(20.0);
+        let start = sim.truth().position_m;
+        for i in 0..200 {
+            let t = f64::from(i) * 0.04;
+            let v = Vec3::new(0.0, 0.0, climb_m_s);
+            sim.handle(&local_setpoint(start + v * t, v, None));
+            sim.step(0.04);
+        }
+        let before = sim.truth().velocity_m_s.z;
+        assert!((before - climb_m_s).abs() < 0.05, "{before}");
+        assert_eq!(
+            set_mode(&mut sim, FlightMode::Brake),
+            MavResult::MAV_RESULT_ACCEPTED
+        );
+        let z0 = sim.truth().position_m.z;
+        run(&mut sim, tau_s);
+        // One time constant on (jerk-limited at first): a little over e^-1 of the rate left.
+        let ratio = sim.truth().velocity_m_s.z / climb_m_s;
+        assert!((0.35..0.55).contains(&ratio), "{climb_m_s}: {ratio}");
+        run(&mut sim, 8.0);
+        let t = sim.truth();
+        assert!(t.velocity_m_s.norm() < 0.02, "{:?}", t.velocity_m_s);
+        // How far it went on, in its direction of travel, against rate times time constant.
+        let gone_on_m = (t.position_m.z - z0) * climb_m_s.signum();
+        let expected_m = tau_s * climb_m_s.abs();
+        assert!(
+            (0.9 * expected_m..1.15 * expected_m).contains(&gone_on_m),
+            "{climb_m_s}: went on {gone_on_m} m, expected about {expected_m} m"
+        );
+        let hold = t.position_m;
+        run(&mut sim, 3.0);
+        assert!((sim.truth().position_m - hold).norm() < 0.05);
+    }
+}
