@@ -19,10 +19,10 @@ use cinepilot::link::frame::MavFramer;
 use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
 use cinepilot::link::signing::Signing;
 use cinepilot::link::{
-    CopterMode, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
-    encode_v2, read_tlog,
+    CopterMode, LinkError, LinkUrl, Session, SessionSettings, Stream, StreamSettings,
+    abort_and_hold, encode_v2, read_tlog,
 };
-use mavlink::MavHeader;
+use mavlink::{MavHeader, Message};
 use mavlink::dialects::ardupilotmega::{
     COMMAND_ACK_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavResult,
     MavState, MavType,
@@ -41,6 +41,8 @@ struct FakeVehicle {
     mute: Arc<AtomicBool>,
     /// A MAVLink gimbal on the same system beats too (component 154, custom_mode 0).
     gimbal: Arc<AtomicBool>,
+    /// A mode the vehicle neither acknowledges nor switches to (`u32::MAX`: none).
+    deaf_to: Arc<AtomicU32>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
 }
@@ -93,6 +95,8 @@ impl FakeVehicle {
         let gimbal = Arc::new(AtomicBool::new(false));
         let (m, r, s, quiet) = (mode.clone(), received.clone(), stop.clone(), mute.clone());
         let with_gimbal = gimbal.clone();
+        let deaf_to = Arc::new(AtomicU32::new(u32::MAX));
+        let deaf = deaf_to.clone();
         let thread = std::thread::spawn(move || {
             let mut framer = MavFramer::new();
             let mut peer = None;
@@ -113,7 +117,10 @@ impl FakeVehicle {
                         .push((Instant::now(), f.header, f.message.clone(), f.signed));
                     if let MavMessage::COMMAND_LONG(c) = &f.message {
                         commands_seen += 1;
-                        if commands_seen <= ignore_first {
+                        if commands_seen <= ignore_first
+                            || (c.command == MavCmd::MAV_CMD_DO_SET_MODE
+                                && c.param2 as u32 == deaf.load(Ordering::SeqCst))
+                        {
                             continue;
                         }
                         if c.command == MavCmd::MAV_CMD_DO_SET_MODE {
@@ -150,6 +157,7 @@ impl FakeVehicle {
             received,
             mute,
             gimbal,
+            deaf_to,
             stop,
             thread: Some(thread),
         }
@@ -233,6 +241,12 @@ fn commands_are_resent_until_acknowledged_and_bad_frames_are_counted() {
     unknown[7] = 0xEE;
     unknown[8] = 0xEE;
     junk.extend_from_slice(&unknown);
+    // A good CRC over a payload that does not parse: MAV_AUTOPILOT 200 does not exist.
+    let mut unparsable = good.clone();
+    unparsable[15] = 200;
+    let crc = mavlink::calculate_crc(&unparsable[1..19], MavMessage::extra_crc(0));
+    unparsable[19..21].copy_from_slice(&crc.to_le_bytes());
+    junk.extend_from_slice(&unparsable);
     junk.extend_from_slice(&good[..6]);
     let vehicle = FakeVehicle::start(2, junk);
     let session = session_to(&vehicle, None);
@@ -252,6 +266,8 @@ fn commands_are_resent_until_acknowledged_and_bad_frames_are_counted() {
     let stats = session.stats();
     assert!(stats.crc_errors >= 1, "{stats:?}");
     assert!(stats.unknown >= 1, "{stats:?}");
+    assert_eq!(stats.parse_errors, 1, "{stats:?}");
+    assert!(stats.truncated >= 1, "{stats:?}");
     assert!(stats.by_name["HEARTBEAT"] >= 1);
 }
 
@@ -311,6 +327,60 @@ fn abort_and_hold_stops_the_stream_before_brake_and_waits_for_the_heartbeat() {
         })
         .count();
     assert_eq!(late, 0, "setpoints after BRAKE");
+}
+
+#[test]
+fn abort_and_hold_ends_an_action_under_way_and_nothing_it_sends_follows_the_brake() {
+    let vehicle = FakeVehicle::start(0, Vec::new());
+    // The vehicle does not take GUIDED: the take-off keeps asking for it.
+    vehicle.deaf_to.store(4, Ordering::SeqCst);
+    let session = Arc::new(session_to(&vehicle, None));
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    let taking_off = session.clone();
+    let take_off =
+        std::thread::spawn(move || taking_off.take_off(5.0, Duration::from_secs(20)));
+    std::thread::sleep(Duration::from_millis(600));
+    abort_and_hold(&session, None, Duration::from_secs(5)).expect("BRAKE confirmed");
+    let aborted_at = Instant::now();
+    let result = take_off.join().expect("take-off thread");
+    assert!(
+        matches!(result, Err(LinkError::Held { .. })),
+        "{result:?}"
+    );
+    assert!(aborted_at.elapsed() < Duration::from_millis(500));
+    assert_eq!(vehicle.mode.load(Ordering::SeqCst), 17);
+    // Only BRAKE requests after the first one: no GUIDED, no arming, no take-off.
+    let received = vehicle.received.lock().unwrap().clone();
+    let is_brake = |m: &MavMessage| {
+        matches!(m, MavMessage::COMMAND_LONG(c)
+            if c.command == MavCmd::MAV_CMD_DO_SET_MODE && c.param2 == 17.0)
+    };
+    let brake_at = received
+        .iter()
+        .find(|(_, _, m, _)| is_brake(m))
+        .map(|(t, _, _, _)| *t)
+        .expect("a BRAKE request");
+    let guided_before = received
+        .iter()
+        .filter(|(t, _, m, _)| {
+            *t < brake_at
+                && matches!(m, MavMessage::COMMAND_LONG(c) if c.command == MavCmd::MAV_CMD_DO_SET_MODE)
+        })
+        .count();
+    assert!(guided_before >= 2, "GUIDED asked {guided_before} times");
+    let late = received
+        .iter()
+        .filter(|(t, _, m, _)| {
+            *t > brake_at && matches!(m, MavMessage::COMMAND_LONG(_)) && !is_brake(m)
+        })
+        .count();
+    assert_eq!(late, 0, "commands after BRAKE");
+    // Resuming is an explicit action, and it is carried out.
+    session
+        .set_mode(CopterMode::Land, Duration::from_secs(5))
+        .expect("LAND after the hold");
 }
 
 #[test]

@@ -6,7 +6,7 @@
 //! (a live stream has no other framing to trust); a candidate frame of a message id the dialect
 //! does not know is counted as unknown and treated the same way, since its CRC cannot be checked
 //! and a false magic byte in junk looks just like it; a payload that does not parse is counted
-//! and skipped whole. Framing does not depend on how a stream is cut into reads; a datagram,
+//! and skipped whole; a frame its datagram cuts short is counted as truncated. Framing does not depend on how a stream is cut into reads; a datagram,
 //! though, ends every frame begun in it (`push_datagram`), so on UDP a false magic never holds
 //! the frames behind it back. Every good frame is returned with its exact bytes, so the caller can
 //! record it.
@@ -35,6 +35,9 @@ pub struct LinkStats {
     pub unknown: u64,
     /// Frames with a good CRC whose payload did not parse.
     pub parse_errors: u64,
+    /// Frames begun in a datagram that ended before them (cut short on the way, or a false
+    /// magic byte near a datagram's end).
+    pub truncated: u64,
     /// Bytes outside any good frame.
     pub skipped_bytes: u64,
     /// Good frames per message name.
@@ -194,7 +197,8 @@ impl MavFramer {
             let available = &self.buffer[self.start..];
             match candidate(available) {
                 Candidate::Incomplete if self.at_boundary && !available.is_empty() => {
-                    // The datagram ended inside this candidate: it was a false magic.
+                    // The datagram ended inside this candidate: cut short, or a false magic.
+                    self.stats.truncated += 1;
                     self.skip(1);
                 }
                 Candidate::Incomplete => return None,

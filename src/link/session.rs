@@ -8,7 +8,7 @@
 
 use std::io;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
@@ -37,6 +37,8 @@ const RECONNECT_MAX: Duration = Duration::from_secs(2);
 const RETRY_EVERY: Duration = Duration::from_millis(250);
 /// Abort-and-hold re-sends the mode change this often until the heartbeat shows it.
 const ABORT_RETRY_EVERY: Duration = Duration::from_millis(50);
+/// Link events kept for a reader; later ones are dropped while it is full.
+const EVENTS_KEPT: usize = 256;
 
 /// How to open a session.
 #[derive(Clone, Debug)]
@@ -106,6 +108,9 @@ pub enum LinkError {
     Timeout { what: String, timeout_s: f64 },
     #[error("{what}: the vehicle refused ({result:?})")]
     Refused { what: String, result: MavResult },
+    /// Abort-and-hold came while the action was under way: it sends nothing more.
+    #[error("{what}: stopped by abort-and-hold")]
+    Held { what: String },
 }
 
 struct Shared {
@@ -120,6 +125,11 @@ struct Shared {
     started: Instant,
     signing: Option<SigningData>,
     signing_counts: ArcSwap<SigningCounts>,
+    /// Counts the holds (BRAKE requests): a director action begun before the latest one sends
+    /// nothing more, so no GUIDED, arming or take-off can follow a BRAKE onto the wire.
+    holds: AtomicU64,
+    /// Held while an action checks `holds` and sends, and while a hold counts itself.
+    action_gate: Mutex<()>,
 }
 
 impl Shared {
@@ -166,7 +176,8 @@ impl Session {
             Some(dir) => Some(TlogWriter::create_in(dir)?),
             None => None,
         };
-        let (sender, events) = crossbeam_channel::unbounded();
+        // Bounded: an event nobody reads is dropped, never piled up for the whole session.
+        let (sender, events) = crossbeam_channel::bounded(EVENTS_KEPT);
         let signing = settings.signing.as_ref().map(Signing::data);
         let shared = Arc::new(Shared {
             signing,
@@ -180,6 +191,8 @@ impl Session {
             stop: AtomicBool::new(false),
             events: sender,
             started: Instant::now(),
+            holds: AtomicU64::new(0),
+            action_gate: Mutex::new(()),
         });
         let reader = {
             let shared = shared.clone();
@@ -244,19 +257,53 @@ impl Session {
 
     /// Wait until the vehicle's heartbeat has been heard.
     pub fn wait_for_heartbeat(&self, timeout: Duration) -> Result<(), LinkError> {
-        self.wait_until("waiting for the vehicle's heartbeat", timeout, || {
+        self.wait_until(None, "waiting for the vehicle's heartbeat", timeout, || {
             self.state().heartbeat.is_some()
         })
     }
 
+    /// The holds so far: an action remembers it when it begins.
+    fn holds(&self) -> u64 {
+        self.shared.holds.load(Ordering::SeqCst)
+    }
+
+    /// An action begun at `epoch` goes on only while no hold has come since.
+    fn still_wanted(&self, epoch: Option<u64>, what: &str) -> Result<(), LinkError> {
+        match epoch {
+            Some(e) if e != self.holds() => Err(LinkError::Held {
+                what: what.to_string(),
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Send for an action begun at `epoch` (`None`: whatever holds came), unless a hold came
+    /// since: checked and sent under the gate a hold counts itself under.
+    fn send_for(
+        &self,
+        epoch: Option<u64>,
+        what: &str,
+        message: &MavMessage,
+    ) -> Result<(), LinkError> {
+        let _gate = self
+            .shared
+            .action_gate
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        self.still_wanted(epoch, what)?;
+        Ok(self.shared.send(message)?)
+    }
+
     fn wait_until(
         &self,
+        epoch: Option<u64>,
         what: &str,
         timeout: Duration,
         mut done: impl FnMut() -> bool,
     ) -> Result<(), LinkError> {
         let until = Instant::now() + timeout;
         while Instant::now() < until {
+            self.still_wanted(epoch, what)?;
             if done() {
                 return Ok(());
             }
@@ -268,9 +315,21 @@ impl Session {
         })
     }
 
-    /// Send a COMMAND_LONG, re-sent until its COMMAND_ACK arrives; the vehicle's answer.
+    /// Send a COMMAND_LONG, re-sent until its COMMAND_ACK arrives; the vehicle's answer. A
+    /// hold (abort-and-hold) while it is under way ends it.
     pub fn command(
         &self,
+        what: &str,
+        command: MavCmd,
+        params: [f32; 7],
+        timeout: Duration,
+    ) -> Result<(), LinkError> {
+        self.command_for(self.holds(), what, command, params, timeout)
+    }
+
+    fn command_for(
+        &self,
+        epoch: u64,
         what: &str,
         command: MavCmd,
         params: [f32; 7],
@@ -281,7 +340,7 @@ impl Session {
         let until = sent_at + timeout;
         let mut confirmation = 0u8;
         while Instant::now() < until {
-            self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            self.send_for(Some(epoch), what, &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
                 param1: params[0],
                 param2: params[1],
                 param3: params[2],
@@ -297,6 +356,7 @@ impl Session {
             confirmation = confirmation.saturating_add(1);
             let retry_at = Instant::now() + RETRY_EVERY;
             while Instant::now() < retry_at.min(until) {
+                self.still_wanted(Some(epoch), what)?;
                 if let Some(ack) = self.state().last_ack
                     && ack.at >= sent_at
                     && ack.value.command == command
@@ -322,11 +382,14 @@ impl Session {
 
     /// Change the flight mode, re-sent until the heartbeat shows it; how long that took.
     pub fn set_mode(&self, mode: CopterMode, timeout: Duration) -> Result<Duration, LinkError> {
-        self.mode_until_confirmed(mode, timeout, RETRY_EVERY)
+        self.mode_until_confirmed(Some(self.holds()), mode, timeout, RETRY_EVERY)
     }
 
+    /// The mode change for an action begun at `epoch` (`None`: the hold itself, which no
+    /// later hold ends).
     fn mode_until_confirmed(
         &self,
+        epoch: Option<u64>,
         mode: CopterMode,
         timeout: Duration,
         every: Duration,
@@ -334,10 +397,11 @@ impl Session {
         let target = self.vehicle();
         let started = Instant::now();
         let until = started + timeout;
+        let what = format!("switching to {mode:?}");
         while Instant::now() < until {
             // MAV_CMD_DO_SET_MODE, param1 = custom mode enabled, param2 = the ArduCopter mode
             // (the SET_MODE message is deprecated in MAVLink).
-            self.send(&MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            self.send_for(epoch, &what, &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
                 param1: 1.0,
                 param2: mode.custom() as f32,
                 param3: 0.0,
@@ -352,6 +416,7 @@ impl Session {
             }))?;
             let retry_at = Instant::now() + every;
             while Instant::now() < retry_at.min(until) {
+                self.still_wanted(epoch, &what)?;
                 if let Some(h) = self.state().heartbeat
                     && h.at >= started
                     && h.value.mode == mode
@@ -362,16 +427,25 @@ impl Session {
             }
         }
         Err(LinkError::Timeout {
-            what: format!("switching to {mode:?}"),
+            what,
             timeout_s: timeout.as_secs_f64(),
         })
     }
 
     /// Abort-and-hold's vehicle half: BRAKE, re-sent until the heartbeat confirms it. (The
-    /// caller stops any stream first: see `stream::Streamer::abort`.) Returns the time to the
-    /// confirmation.
+    /// caller stops any stream first: see `stream::abort_and_hold`.) Every director action
+    /// under way (a mode change, arming, a take-off, a command) stops sending first, so
+    /// nothing it sends can follow the BRAKE. Returns the time to the confirmation.
     pub fn brake(&self, timeout: Duration) -> Result<Duration, LinkError> {
-        self.mode_until_confirmed(CopterMode::Brake, timeout, ABORT_RETRY_EVERY)
+        {
+            let _gate = self
+                .shared
+                .action_gate
+                .lock()
+                .unwrap_or_else(|e| e.into_inner());
+            self.shared.holds.fetch_add(1, Ordering::SeqCst);
+        }
+        self.mode_until_confirmed(None, CopterMode::Brake, timeout, ABORT_RETRY_EVERY)
     }
 
     /// Read a parameter (PARAM_REQUEST_READ by name, re-sent until its PARAM_VALUE arrives).
@@ -497,8 +571,13 @@ impl Session {
 
     /// Arm, explicitly (the console never arms by itself).
     pub fn arm(&self) -> Result<(), LinkError> {
+        self.arm_for(self.holds())
+    }
+
+    fn arm_for(&self, epoch: u64) -> Result<(), LinkError> {
         let params = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        match self.command(
+        match self.command_for(
+            epoch,
             "arming",
             MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
             params,
@@ -516,16 +595,23 @@ impl Session {
     }
 
     /// GUIDED, arm, and take off to `height_m` above home; returns when the vehicle is within
-    /// 0.3 m of the height or `timeout` passes.
+    /// 0.3 m of the height or `timeout` passes. An abort-and-hold at any step ends it there.
     pub fn take_off(&self, height_m: f64, timeout: Duration) -> Result<(), LinkError> {
-        self.set_mode(CopterMode::Guided, Duration::from_secs(5))?;
-        self.arm()?;
+        let epoch = self.holds();
+        self.mode_until_confirmed(
+            Some(epoch),
+            CopterMode::Guided,
+            Duration::from_secs(5),
+            RETRY_EVERY,
+        )?;
+        self.arm_for(epoch)?;
         let params = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, height_m as f32];
         let ground_m = self
             .state()
             .position
             .map_or(0.0, |p| p.value.relative_alt_m);
-        match self.command(
+        match self.command_for(
+            epoch,
             "take-off",
             MavCmd::MAV_CMD_NAV_TAKEOFF,
             params,
@@ -534,7 +620,7 @@ impl Session {
             // A repeated request (the first acknowledgement lost) is refused once the take-off
             // is under way: no failure if the vehicle is seen climbing soon after.
             Err(refused @ LinkError::Refused { .. }) => {
-                let climbing = self.wait_until("seeing the climb", Duration::from_secs(3), || {
+                let climbing = self.wait_until(Some(epoch), "seeing the climb", Duration::from_secs(3), || {
                     self.is_armed()
                         && self
                             .state()
@@ -547,7 +633,7 @@ impl Session {
             }
             other => other?,
         }
-        self.wait_until("climbing to the take-off height", timeout, || {
+        self.wait_until(Some(epoch), "climbing to the take-off height", timeout, || {
             self.state()
                 .position
                 .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
@@ -645,23 +731,23 @@ fn read_loop(shared: &Shared) {
                 MavMessage::HEARTBEAT(_) => {
                     if lost {
                         lost = false;
-                        let _ = shared.events.send(LinkEvent::Connected);
+                        let _ = shared.events.try_send(LinkEvent::Connected);
                     }
                     if let Some(to) = state.mode()
                         && before != Some(to)
                     {
                         let _ = shared
                             .events
-                            .send(LinkEvent::ModeChanged { from: before, to });
+                            .try_send(LinkEvent::ModeChanged { from: before, to });
                     }
                 }
                 MavMessage::STATUSTEXT(_) => {
                     if let Some(t) = state.status_texts.last() {
-                        let _ = shared.events.send(LinkEvent::StatusText(t.value.clone()));
+                        let _ = shared.events.try_send(LinkEvent::StatusText(t.value.clone()));
                     }
                 }
                 MavMessage::COMMAND_ACK(a) => {
-                    let _ = shared.events.send(LinkEvent::Ack {
+                    let _ = shared.events.try_send(LinkEvent::Ack {
                         command: a.command,
                         result: a.result,
                     });
@@ -676,7 +762,7 @@ fn read_loop(shared: &Shared) {
         let age = shared.state.load().heartbeat.map(|h| h.at.elapsed());
         if !lost && age.is_some_and(|a| a > LINK_LOST_AFTER) {
             lost = true;
-            let _ = shared.events.send(LinkEvent::Lost);
+            let _ = shared.events.try_send(LinkEvent::Lost);
         }
     }
 }
