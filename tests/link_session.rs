@@ -22,11 +22,11 @@ use cinepilot::link::{
     CopterMode, LinkError, LinkUrl, Session, SessionSettings, Stream, StreamSettings,
     abort_and_hold, encode_v2, read_tlog,
 };
-use mavlink::{MavHeader, Message};
 use mavlink::dialects::ardupilotmega::{
     COMMAND_ACK_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavResult,
     MavState, MavType,
 };
+use mavlink::{MavHeader, Message};
 
 /// What the scripted vehicle received: when, from whom, what, and whether it was signed.
 type Received = Arc<Mutex<Vec<(Instant, MavHeader, MavMessage, bool)>>>;
@@ -339,16 +339,12 @@ fn abort_and_hold_ends_an_action_under_way_and_nothing_it_sends_follows_the_brak
         .wait_for_heartbeat(Duration::from_secs(5))
         .expect("heartbeat");
     let taking_off = session.clone();
-    let take_off =
-        std::thread::spawn(move || taking_off.take_off(5.0, Duration::from_secs(20)));
+    let take_off = std::thread::spawn(move || taking_off.take_off(5.0, Duration::from_secs(20)));
     std::thread::sleep(Duration::from_millis(600));
     abort_and_hold(&session, None, Duration::from_secs(5)).expect("BRAKE confirmed");
     let aborted_at = Instant::now();
     let result = take_off.join().expect("take-off thread");
-    assert!(
-        matches!(result, Err(LinkError::Held { .. })),
-        "{result:?}"
-    );
+    assert!(matches!(result, Err(LinkError::Held { .. })), "{result:?}");
     assert!(aborted_at.elapsed() < Duration::from_millis(500));
     assert_eq!(vehicle.mode.load(Ordering::SeqCst), 17);
     // Only BRAKE requests after the first one: no GUIDED, no arming, no take-off.

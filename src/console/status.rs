@@ -13,19 +13,23 @@ const WARN: Color32 = Color32::from_rgb(240, 90, 70);
 pub fn vehicle(ui: &mut Ui, director: &Director) {
     let state = director.session().state();
     let now = Instant::now();
-    match state.heartbeat_age_s(now) {
-        Some(age) if age <= crate::link::session::LINK_LOST_AFTER.as_secs_f64() => {
-            ui.label(format!("link {age:.1} s"));
+    let lost_after_s = crate::link::session::LINK_LOST_AFTER.as_secs_f64();
+    match (state.heartbeat_age_s(now), state.silent_s(now)) {
+        (_, None) => {
+            ui.label(RichText::new("no vehicle yet").color(WARN));
         }
-        Some(age) => {
+        (_, Some(silent)) if silent > lost_after_s => {
             ui.label(
-                RichText::new(format!("LINK LOST ({age:.0} s)"))
+                RichText::new(format!("LINK LOST ({silent:.0} s)"))
                     .color(WARN)
                     .strong(),
             );
         }
-        None => {
-            ui.label(RichText::new("no vehicle yet").color(WARN));
+        (Some(age), _) => {
+            ui.label(format!("heartbeat {age:.1} s"));
+        }
+        (None, _) => {
+            ui.label(RichText::new("no heartbeat yet").color(WARN));
         }
     }
     if let Some(mode) = state.mode() {

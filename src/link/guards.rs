@@ -1,7 +1,7 @@
 //! The stream's guards (issue 5's watchdogs): what stops a transition while it streams, so that
 //! the caller holds the vehicle (abort-and-hold, as far as the link allows).
 //!
-//! Owns: the lost-link guard (no vehicle heartbeat for [`LINK_LOST_AFTER`]), the geofence guard
+//! Owns: the lost-link guard (nothing from the vehicle for [`LINK_LOST_AFTER`]), the geofence guard
 //! (the vehicle outside the fence now, or predicted to be within a horizon), the tracker guard
 //! (a subject's tracker stale or degraded), and [`all_of`], which asks each in turn. Each is a
 //! [`Guard`]: asked before every setpoint, it names the reason to stop.
@@ -26,12 +26,12 @@ use crate::tracking::TrackingHub;
 /// How far ahead the geofence guard looks by default, seconds.
 pub const FENCE_HORIZON_S: f64 = 1.0;
 
-/// Stops the stream when the link is lost: no vehicle heartbeat for [`LINK_LOST_AFTER`].
+/// Stops the stream when the link is lost: nothing from the vehicle for [`LINK_LOST_AFTER`].
 pub fn link_guard(session: Arc<Session>) -> Guard {
     Box::new(move |_tick| {
-        let age_s = session.state().heartbeat_age_s(Instant::now())?;
-        (age_s > LINK_LOST_AFTER.as_secs_f64())
-            .then(|| format!("link lost: no heartbeat for {age_s:.1} s"))
+        let silent_s = session.state().silent_s(Instant::now())?;
+        (silent_s > LINK_LOST_AFTER.as_secs_f64())
+            .then(|| format!("link lost: nothing from the vehicle for {silent_s:.1} s"))
     })
 }
 

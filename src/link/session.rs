@@ -28,7 +28,7 @@ use crate::link::signing::{Signing, raw_of};
 use crate::link::tlog::TlogWriter;
 use crate::link::vehicle::{CopterMode, VehicleState};
 
-/// No vehicle heartbeat for this long: the link is lost.
+/// Nothing from the autopilot (heartbeat or telemetry) for this long: the link is lost.
 pub const LINK_LOST_AFTER: Duration = Duration::from_secs(2);
 /// Reconnection back-off of a TCP link.
 const RECONNECT_MIN: Duration = Duration::from_millis(100);
@@ -86,7 +86,7 @@ pub struct SigningCounts {
 pub enum LinkEvent {
     /// The first heartbeat, or the first after a loss.
     Connected,
-    /// No heartbeat for [`LINK_LOST_AFTER`].
+    /// Nothing from the autopilot for [`LINK_LOST_AFTER`].
     Lost,
     ModeChanged {
         from: Option<CopterMode>,
@@ -340,19 +340,23 @@ impl Session {
         let until = sent_at + timeout;
         let mut confirmation = 0u8;
         while Instant::now() < until {
-            self.send_for(Some(epoch), what, &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-                param1: params[0],
-                param2: params[1],
-                param3: params[2],
-                param4: params[3],
-                param5: params[4],
-                param6: params[5],
-                param7: params[6],
-                command,
-                target_system: target.system_id,
-                target_component: target.component_id,
-                confirmation,
-            }))?;
+            self.send_for(
+                Some(epoch),
+                what,
+                &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                    param1: params[0],
+                    param2: params[1],
+                    param3: params[2],
+                    param4: params[3],
+                    param5: params[4],
+                    param6: params[5],
+                    param7: params[6],
+                    command,
+                    target_system: target.system_id,
+                    target_component: target.component_id,
+                    confirmation,
+                }),
+            )?;
             confirmation = confirmation.saturating_add(1);
             let retry_at = Instant::now() + RETRY_EVERY;
             while Instant::now() < retry_at.min(until) {
@@ -401,19 +405,23 @@ impl Session {
         while Instant::now() < until {
             // MAV_CMD_DO_SET_MODE, param1 = custom mode enabled, param2 = the ArduCopter mode
             // (the SET_MODE message is deprecated in MAVLink).
-            self.send_for(epoch, &what, &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-                param1: 1.0,
-                param2: mode.custom() as f32,
-                param3: 0.0,
-                param4: 0.0,
-                param5: 0.0,
-                param6: 0.0,
-                param7: 0.0,
-                command: MavCmd::MAV_CMD_DO_SET_MODE,
-                target_system: target.system_id,
-                target_component: target.component_id,
-                confirmation: 0,
-            }))?;
+            self.send_for(
+                epoch,
+                &what,
+                &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                    param1: 1.0,
+                    param2: mode.custom() as f32,
+                    param3: 0.0,
+                    param4: 0.0,
+                    param5: 0.0,
+                    param6: 0.0,
+                    param7: 0.0,
+                    command: MavCmd::MAV_CMD_DO_SET_MODE,
+                    target_system: target.system_id,
+                    target_component: target.component_id,
+                    confirmation: 0,
+                }),
+            )?;
             let retry_at = Instant::now() + every;
             while Instant::now() < retry_at.min(until) {
                 self.still_wanted(epoch, &what)?;
@@ -620,24 +628,34 @@ impl Session {
             // A repeated request (the first acknowledgement lost) is refused once the take-off
             // is under way: no failure if the vehicle is seen climbing soon after.
             Err(refused @ LinkError::Refused { .. }) => {
-                let climbing = self.wait_until(Some(epoch), "seeing the climb", Duration::from_secs(3), || {
-                    self.is_armed()
-                        && self
-                            .state()
-                            .position
-                            .is_some_and(|p| p.value.relative_alt_m > ground_m + 0.05)
-                });
+                let climbing = self.wait_until(
+                    Some(epoch),
+                    "seeing the climb",
+                    Duration::from_secs(3),
+                    || {
+                        self.is_armed()
+                            && self
+                                .state()
+                                .position
+                                .is_some_and(|p| p.value.relative_alt_m > ground_m + 0.05)
+                    },
+                );
                 if climbing.is_err() {
                     return Err(refused);
                 }
             }
             other => other?,
         }
-        self.wait_until(Some(epoch), "climbing to the take-off height", timeout, || {
-            self.state()
-                .position
-                .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
-        })
+        self.wait_until(
+            Some(epoch),
+            "climbing to the take-off height",
+            timeout,
+            || {
+                self.state()
+                    .position
+                    .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
+            },
+        )
     }
 
     /// Land where the vehicle is (LAND mode), confirmed by the heartbeat.
@@ -648,6 +666,19 @@ impl Session {
     /// Return to launch (RTL mode), confirmed by the heartbeat.
     pub fn return_to_launch(&self) -> Result<Duration, LinkError> {
         self.set_mode(CopterMode::Rtl, Duration::from_secs(5))
+    }
+
+    /// Write what the `.tlog` holds to disk now (as before an exit that runs no destructors).
+    pub fn flush_tlog(&self) {
+        if let Some(tlog) = self
+            .shared
+            .tlog
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .as_mut()
+        {
+            let _ = tlog.flush();
+        }
     }
 
     /// Stop the threads and flush the `.tlog`.
@@ -725,7 +756,11 @@ fn read_loop(shared: &Shared) {
                 continue;
             }
             let before = state.mode();
-            state.update(&frame.message, Instant::now());
+            let now = Instant::now();
+            state.update(&frame.message, now);
+            if frame.header.component_id == vehicle.component_id {
+                state.heard_at = Some(now);
+            }
             changed = true;
             match &frame.message {
                 MavMessage::HEARTBEAT(_) => {
@@ -743,7 +778,9 @@ fn read_loop(shared: &Shared) {
                 }
                 MavMessage::STATUSTEXT(_) => {
                     if let Some(t) = state.status_texts.last() {
-                        let _ = shared.events.try_send(LinkEvent::StatusText(t.value.clone()));
+                        let _ = shared
+                            .events
+                            .try_send(LinkEvent::StatusText(t.value.clone()));
                     }
                 }
                 MavMessage::COMMAND_ACK(a) => {
@@ -759,8 +796,8 @@ fn read_loop(shared: &Shared) {
             shared.state.store(Arc::new(state));
         }
         shared.stats.store(Arc::new(framer.stats.clone()));
-        let age = shared.state.load().heartbeat.map(|h| h.at.elapsed());
-        if !lost && age.is_some_and(|a| a > LINK_LOST_AFTER) {
+        let silent = shared.state.load().heard_at.map(|at| at.elapsed());
+        if !lost && silent.is_some_and(|a| a > LINK_LOST_AFTER) {
             lost = true;
             let _ = shared.events.try_send(LinkEvent::Lost);
         }

@@ -195,6 +195,9 @@ mod tests {
         // message that also carries both rates.
         assert_eq!((m.pitch, m.yaw), (-0.5, 0.0));
         assert!(m.pitch_rate.is_nan() && m.yaw_rate.is_nan());
-        assert!(!m.flags.contains(GimbalManagerFlags::GIMBAL_MANAGER_FLAGS_YAW_LOCK));
+        assert!(
+            !m.flags
+                .contains(GimbalManagerFlags::GIMBAL_MANAGER_FLAGS_YAW_LOCK)
+        );
     }
 }

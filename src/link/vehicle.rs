@@ -132,6 +132,8 @@ pub struct VehicleState {
     pub last_param: Option<Stamped<(String, f32)>>,
     /// STATUSTEXT lines, oldest first (the last 50).
     pub status_texts: Vec<Stamped<String>>,
+    /// When anything last came from the autopilot (its heartbeat or any of its telemetry).
+    pub heard_at: Option<Instant>,
 }
 
 const STATUS_TEXTS_KEPT: usize = 50;
@@ -282,6 +284,15 @@ impl VehicleState {
     /// Seconds since the last heartbeat.
     pub fn heartbeat_age_s(&self, now: Instant) -> Option<f64> {
         self.heartbeat.map(|h| h.age_s(now))
+    }
+
+    /// Seconds since anything came from the autopilot: what says whether the link is up. A
+    /// 1 Hz heartbeat alone cannot: on a radio losing a fifth of its frames, a 2 s watchdog on
+    /// it alone would fire about once a minute, while the 10 Hz position stream shows the link
+    /// is up; when the link is down, everything stops at once.
+    pub fn silent_s(&self, now: Instant) -> Option<f64> {
+        self.heard_at
+            .map(|at| now.saturating_duration_since(at).as_secs_f64())
     }
 
     pub fn mode(&self) -> Option<CopterMode> {

@@ -9,13 +9,15 @@
 //! lost, the vehicle is outside the geofence or predicted to be within a second, or a tracked
 //! subject's tracker goes stale; the tracking error is printed once a second.
 
+mod interrupt;
+mod tally;
+
 use crate::director::pose::{clearance_m, current_pose};
 use crate::director::{FLIGHT_MARGIN_M, flight_plan_settings, subjects};
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::Args;
@@ -30,10 +32,13 @@ use crate::files::{default_vehicle_path, load_field_config, load_scene, load_veh
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
 use crate::link::{
-    LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold, flight_guards,
+    LinkError, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
+    flight_guards,
 };
 use crate::sim::{SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
+use interrupt::Interrupt;
+use tally::Tally;
 
 #[derive(Debug, Args)]
 pub struct FlyArgs {
@@ -179,6 +184,8 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             Some(SoloServer::spawn(config).map_err(|e| CliError::BadInput(e.to_string()))?)
         }
     };
+    // From here on Ctrl-C is abort-and-hold.
+    let interrupt = Interrupt::install(session.clone());
     let fail = |e: crate::link::LinkError| CliError::NoSafeResult(e.to_string());
     session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
     eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
@@ -235,23 +242,27 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                 "--takeoff: {h} m is not a take-off height"
             )));
         }
-        session.take_off(h, Duration::from_secs(60)).map_err(fail)?;
-        eprintln!("fly: took off to {h} m");
+        match session.take_off(h, Duration::from_secs(60)) {
+            Ok(()) => eprintln!("fly: took off to {h} m"),
+            Err(LinkError::Held { .. }) if interrupt.is_set() => {
+                let mut tally = Tally::default();
+                tally.abort_confirm_ms = held_ms(&interrupt);
+                writeln!(out, "{}", tally.summary())?;
+                return Ok(());
+            }
+            Err(e) => return Err(fail(e)),
+        }
     }
 
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
-    }
     let gimbal = GimbalCommand::from(profile.link.gimbal_protocol);
     let plan_settings = flight_plan_settings(&profile);
     let mut workspace = BlendWorkspace::default();
-    let (mut squared, mut compared, mut worst, mut jitter_p99_ms) = (0.0, 0usize, 0.0f64, 0.0f64);
-    let mut min_clearance = f64::INFINITY;
-    let mut abort_confirm_ms: Option<f64> = None;
-    let mut transitions = 0;
+    let mut tally = Tally::default();
     for (k, (shot_type, _)) in args.to.iter().enumerate() {
+        if interrupt.is_set() {
+            tally.abort_confirm_ms = held_ms(&interrupt);
+            break;
+        }
         let (planning_scene, side, shot) = compose_shot(k)?;
         // The subjects as tracked now, without the flight margin: what clearance is measured to.
         let filmed =
@@ -285,17 +296,25 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                 .map_or("no binding limit", |l| l.as_str()),
             plan.blend.min_clearance_m
         );
-        let stream = Stream::start(
-            session.clone(),
-            plan.trajectory.clone(),
-            StreamSettings { world, gimbal },
-            Some(flight_guards(
-                &session,
-                &profile.geofence,
-                hub.as_ref().map(|h| (h, roles.as_slice())),
-            )),
-        )
-        .map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
+        let started = interrupt.start_stream(|| {
+            Stream::start(
+                session.clone(),
+                plan.trajectory.clone(),
+                StreamSettings { world, gimbal },
+                Some(flight_guards(
+                    &session,
+                    &profile.geofence,
+                    hub.as_ref().map(|h| (h, roles.as_slice())),
+                )),
+            )
+        });
+        let Some(started) = started else {
+            // Ctrl-C came before the stream: the hold is under way.
+            tally.abort_confirm_ms = held_ms(&interrupt);
+            break;
+        };
+        let stream =
+            started.map_err(|e| CliError::NoSafeResult(format!("cannot start streaming: {e}")))?;
         let mut next_progress = Instant::now() + PROGRESS_EVERY;
         while !stream.is_finished() {
             if Instant::now() >= next_progress {
@@ -308,61 +327,49 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                     );
                 }
             }
-            if interrupted.load(Ordering::SeqCst) {
-                let took = abort_and_hold(&session, Some(&stream.abort_handle()), BRAKE_TIMEOUT)
-                    .map_err(fail)?;
-                abort_confirm_ms = Some(took.as_secs_f64() * 1000.0);
-                break;
-            }
             if let Some(pose) = current_pose(&session, &world, &scene) {
-                min_clearance = min_clearance.min(clearance_m(&filmed, &pose.look_from_m));
+                tally.min_clearance_m = tally
+                    .min_clearance_m
+                    .min(clearance_m(&filmed, &pose.look_from_m));
             }
             std::thread::sleep(Duration::from_millis(20));
         }
         let report = stream.join();
-        transitions += 1;
-        if let Some(reason) = &report.stopped
-            && abort_confirm_ms.is_none()
-        {
+        interrupt.stream_ended();
+        tally.add(&report);
+        if interrupt.is_set() {
+            tally.abort_confirm_ms = held_ms(&interrupt);
+        } else if let Some(reason) = &report.stopped {
             // The guard stopped the stream: hold, as far as the link allows.
             eprintln!("fly: stream stopped: {reason}; braking");
             if let Ok(took) = abort_and_hold(&session, None, BRAKE_TIMEOUT) {
-                abort_confirm_ms = Some(took.as_secs_f64() * 1000.0);
+                tally.abort_confirm_ms = Some(took.as_secs_f64() * 1000.0);
             }
         }
-        squared += report.tracking_rms_m.powi(2) * report.compared as f64;
-        compared += report.compared;
-        worst = worst.max(report.tracking_max_m);
-        jitter_p99_ms = jitter_p99_ms.max(report.jitter_p99_ms);
         writeln!(
             out,
             "{}",
-            json!({"transition": transitions, "to": shot_type.as_str(),
+            json!({"transition": tally.transitions, "to": shot_type.as_str(),
                    "duration_s": timing.duration_s,
                    "binding_limit": timing.binding_limit.map(|l| l.as_str()),
                    "sent": report.sent, "planned": report.planned, "stopped": report.stopped,
                    "tracking_rms_m": report.tracking_rms_m, "tracking_max_m": report.tracking_max_m,
                    "stream_jitter_p99_ms": report.jitter_p99_ms})
         )?;
-        if abort_confirm_ms.is_some() {
+        if tally.abort_confirm_ms.is_some() || report.stopped.is_some() {
             break;
         }
         // Let the vehicle settle on the shot before the next move starts from its pose.
         std::thread::sleep(Duration::from_millis(500));
     }
-    let rms = if compared > 0 {
-        (squared / compared as f64).sqrt()
-    } else {
-        0.0
-    };
-    writeln!(
-        out,
-        "{}",
-        json!({"summary": {"transitions": transitions, "tracking_rms_m": rms,
-                           "tracking_max_m": worst,
-                           "min_clearance_m": if min_clearance.is_finite() { min_clearance } else { 0.0 },
-                           "stream_jitter_p99_ms": jitter_p99_ms,
-                           "abort_confirm_ms": abort_confirm_ms}})
-    )?;
+    writeln!(out, "{}", tally.summary())?;
     Ok(())
+}
+
+/// The hold Ctrl-C started: its confirmation time, or `None` (and why, on stderr).
+fn held_ms(interrupt: &Interrupt) -> Option<f64> {
+    interrupt
+        .held()
+        .map_err(|e| eprintln!("fly: BRAKE not confirmed: {e}"))
+        .ok()
 }

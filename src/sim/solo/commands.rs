@@ -17,8 +17,8 @@
 #![allow(deprecated)]
 
 use mavlink::dialects::ardupilotmega::{
-    COMMAND_INT_DATA, COMMAND_LONG_DATA, GIMBAL_MANAGER_SET_PITCHYAW_DATA, MavCmd, MavMessage, MavModeFlag, MavMountMode, MavResult,
-    MavSeverity,
+    COMMAND_INT_DATA, COMMAND_LONG_DATA, GIMBAL_MANAGER_SET_PITCHYAW_DATA, MavCmd, MavMessage,
+    MavModeFlag, MavMountMode, MavResult, MavSeverity,
 };
 
 use super::autopilot::{FORCE_ARM, FORCE_DISARM, Notice, Refusal};
