@@ -188,6 +188,21 @@ fn enter_flies_the_preview_and_space_holds_in_brake() {
         let up = s.camera.as_ref().is_some_and(|c| c.look_from_m.z > 2.5);
         up && s.flight == FlightState::Idle
     });
+    // The drone is seen through the tracking path too: its onboard Piksi agrees with the
+    // vehicle's own position to within a few centimetres (RTK noise, antenna offset, lag).
+    let tracked = harness
+        .state()
+        .director()
+        .trackers()
+        .into_iter()
+        .find(|t| t.name == cinepilot::director::field::DRONE_TRACKER)
+        .and_then(|t| t.state.clone())
+        .expect("the drone's tracker has a state");
+    let gap_m = (tracked.position_m - camera_m(&harness)).norm();
+    assert!(
+        gap_m < 0.3,
+        "tracked drone {gap_m} m from the vehicle's report"
+    );
     harness.get_by_label("1  apex").click();
     step_until(
         &mut harness,
@@ -224,8 +239,8 @@ fn enter_flies_the_preview_and_space_holds_in_brake() {
         Some(CopterMode::Brake)
     );
     harness.get_by_label_contains("HOLDING");
-    // It holds: after settling, it stays within 10 cm for a second. (The simulated Solo's
-    // vertical stop in BRAKE settles over a few seconds from a descent: noted in the README.)
+    // It holds: after settling, it stays within 10 cm for a second. (BRAKE stops a climb or a
+    // descent over a few seconds, as ArduCopter's vertical shaping does: see the README.)
     std::thread::sleep(Duration::from_secs(6));
     harness.step();
     let held = camera_m(&harness);

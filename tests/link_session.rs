@@ -380,6 +380,25 @@ fn abort_and_hold_ends_an_action_under_way_and_nothing_it_sends_follows_the_brak
 }
 
 #[test]
+fn telemetry_falls_back_to_request_data_stream_where_message_intervals_go_unanswered() {
+    // Older firmware: no command is ever acknowledged.
+    let vehicle = FakeVehicle::start(u32::MAX, Vec::new());
+    let session = session_to(&vehicle, None);
+    session
+        .wait_for_heartbeat(Duration::from_secs(5))
+        .expect("heartbeat");
+    let asked_at = Instant::now();
+    session.request_telemetry().expect("asked");
+    // One unanswered request is enough to fall back; the rest are not waited for.
+    assert!(asked_at.elapsed() < Duration::from_millis(1500));
+    std::thread::sleep(Duration::from_millis(100));
+    assert_eq!(
+        vehicle.count(|m| matches!(m, MavMessage::REQUEST_DATA_STREAM(r) if r.start_stop == 1)),
+        1
+    );
+}
+
+#[test]
 fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
     let vehicle = FakeVehicle::start(0, Vec::new());
     let session = Arc::new(session_to(&vehicle, None));

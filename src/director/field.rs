@@ -1,24 +1,27 @@
-//! The built-in simulated field: the simulated Solo and one simulated RTK Piksi per subject,
-//! swaying where the scene puts it, all on 127.0.0.1, reached through the real MAVLink and SBP
-//! adapters like real hardware.
+//! The built-in simulated field: the simulated Solo (with its own RTK Piksi on board) and one
+//! simulated RTK Piksi per subject, swaying where the scene puts it, all on 127.0.0.1, reached
+//! through the real MAVLink and SBP adapters like real hardware.
 
 use std::net::{SocketAddr, UdpSocket};
 
 use crate::core::geometry::Vec3;
 use crate::core::model::Scene;
 use crate::sim::piksi::{LinkImpairment, Motion, MotionScript, NoiseProfile};
-use crate::sim::solo::DEFAULT_HOME;
+use crate::sim::solo::{DEFAULT_HOME, SoloPiksiConfig};
 use crate::sim::{PiksiConfig, PiksiEmitter, SimPiksi, SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, Source, TrackerSettings, TrackerSpec};
 
 /// The first SBP sender id of the simulated trackers (one per subject, in scene order).
 const FIRST_SENDER: u16 = 2001;
+/// The name of the tracker on the simulated Solo: the drone seen through the tracking path.
+pub const DRONE_TRACKER: &str = "Solo (drone)";
 
 /// The simulated hardware, running until dropped.
 pub struct SimulatedField {
     pub vehicle: SoloServer,
     pub trackers: Vec<PiksiEmitter>,
-    /// What the tracking service must listen to, one per subject.
+    /// What the tracking service must listen to: one per subject, in scene order, then the
+    /// drone's ([`DRONE_TRACKER`]).
     pub specs: Vec<TrackerSpec>,
     /// The ENU origin: the simulated base station, also the Solo's boot origin.
     pub origin: GeodeticOrigin,
@@ -51,7 +54,17 @@ impl SimulatedField {
         vehicle_start_m: Vec3,
     ) -> std::io::Result<SimulatedField> {
         let origin = DEFAULT_HOME;
-        let vehicle = simulated_vehicle(gcs, vehicle_start_m, origin)?;
+        let drone_port = free_port()?;
+        let mut config = SoloConfig::with_gcs(gcs);
+        config.home = origin;
+        config.start_m = Vec3::new(vehicle_start_m.x, vehicle_start_m.y, 0.0);
+        let onboard = SoloPiksiConfig::rtk(([127, 0, 0, 1], drone_port).into());
+        let mut drone = TrackerSettings::named(DRONE_TRACKER);
+        drone.sender_id = Some(onboard.sender_id);
+        drone.origin = Some(origin);
+        drone.lever_arm_m = onboard.lever_arm_m;
+        config.piksi = Some(onboard);
+        let vehicle = SoloServer::spawn(config).map_err(std::io::Error::other)?;
         let mut trackers = Vec::new();
         let mut specs = Vec::new();
         for (i, subject) in scene.subjects.iter().enumerate() {
@@ -85,6 +98,11 @@ impl SimulatedField {
             .map_err(std::io::Error::other)?;
             trackers.push(emitter);
         }
+        specs.push(TrackerSpec {
+            settings: drone,
+            source: Source::parse(&format!("udp://127.0.0.1:{drone_port}"))
+                .map_err(std::io::Error::other)?,
+        });
         Ok(SimulatedField {
             vehicle,
             trackers,

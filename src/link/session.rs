@@ -546,6 +546,11 @@ impl Session {
             ) {
                 Ok(()) => {}
                 Err(LinkError::Io(e)) => return Err(LinkError::Io(e)),
+                // No answer at all: firmware that ignores the command will ignore the rest.
+                Err(LinkError::Timeout { .. }) => {
+                    refused = true;
+                    break;
+                }
                 Err(_) => refused = true,
             }
         }
