@@ -380,6 +380,8 @@ fn abort_and_hold_ends_an_action_under_way_and_nothing_it_sends_follows_the_brak
 }
 
 #[test]
+// REQUEST_DATA_STREAM is deprecated in MAVLink and still what older ArduCopter needs.
+#[allow(deprecated)]
 fn telemetry_falls_back_to_request_data_stream_where_message_intervals_go_unanswered() {
     // Older firmware: no command is ever acknowledged.
     let vehicle = FakeVehicle::start(u32::MAX, Vec::new());
