@@ -2,6 +2,8 @@
 //! 5's watchdogs): a predicted geofence breach stops a dash before the vehicle reaches the fence,
 //! and a subject's tracker falling silent mid-transition stops `cinepilot fly` and brakes.
 
+#[path = "support/binary.rs"]
+mod binary;
 #[path = "support/flight.rs"]
 mod flight;
 #[path = "support/standing_piksi.rs"]
@@ -10,7 +12,6 @@ mod standing_piksi;
 mod temp_dir;
 
 use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use cinepilot::core::flight::profile::Geofence;
@@ -78,28 +79,21 @@ fn a_tracker_falling_silent_mid_transition_stops_fly_and_brakes() {
         &standing_piksi::field_toml(&[("Ana", 1001, ana_port), ("Leo", 1002, leo_port)]),
     );
     let tlogs = dir.0.join("tlogs");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cinepilot"))
-        .args([
-            "fly",
-            "--config",
-            temp_dir::path_str(&field),
-            "--scene",
-            "assets/scenes/dance-duet.toml",
-            "--takeoff",
-            "3",
-            "--to",
-            "apex",
-            "--to",
-            "external:Ana",
-            "--tlog-dir",
-            tlogs.to_str().expect("a UTF-8 path"),
-        ])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("CINEPILOT_ASSETS")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
+    let mut child = binary::spawn(&[
+        "fly",
+        "--config",
+        temp_dir::path_str(&field),
+        "--scene",
+        "assets/scenes/dance-duet.toml",
+        "--takeoff",
+        "3",
+        "--to",
+        "apex",
+        "--to",
+        "external:Ana",
+        "--tlog-dir",
+        tlogs.to_str().expect("a UTF-8 path"),
+    ]);
     let stderr = BufReader::new(child.stderr.take().expect("stderr"));
     let mut log = Vec::new();
     let mut ana = Some(ana);

@@ -3,6 +3,8 @@
 //! mid-transition and during a take-off (abort-and-hold), and the process killed
 //! mid-transition (the vehicle stops by itself after GUID_TIMEOUT).
 
+#[path = "support/binary.rs"]
+mod binary;
 #[path = "support/flight.rs"]
 mod flight;
 #[path = "support/relay.rs"]
@@ -11,7 +13,7 @@ mod relay;
 mod temp_dir;
 
 use std::io::{BufRead, BufReader, Read};
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Command};
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
@@ -69,14 +71,7 @@ impl Fly {
             args.push("--to".into());
             args.push((*shot).into());
         }
-        let mut child = Command::new(env!("CARGO_BIN_EXE_cinepilot"))
-            .args(&args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .env_remove("CINEPILOT_ASSETS")
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("fly starts");
+        let mut child = binary::spawn(&args);
         let (lines, stderr) = channel();
         let pipe = child.stderr.take().expect("stderr");
         std::thread::spawn(move || {

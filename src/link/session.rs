@@ -692,15 +692,7 @@ impl Session {
         for t in self.threads.drain(..) {
             let _ = t.join();
         }
-        if let Some(tlog) = self
-            .shared
-            .tlog
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .as_mut()
-        {
-            let _ = tlog.flush();
-        }
+        self.flush_tlog();
     }
 }
 

@@ -3,7 +3,7 @@
 
 #![allow(dead_code)]
 
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output, Stdio};
 
 /// Run the binary with `args` in the source tree, with the bundled assets.
 pub fn cinepilot(args: &[&str]) -> Output {
@@ -13,6 +13,18 @@ pub fn cinepilot(args: &[&str]) -> Output {
         .env_remove("CINEPILOT_ASSETS")
         .output()
         .expect("the cinepilot binary runs")
+}
+
+/// Start the binary with `args` in the source tree, stdout and stderr piped.
+pub fn spawn<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_cinepilot"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("CINEPILOT_ASSETS")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the cinepilot binary starts")
 }
 
 pub fn text(bytes: &[u8]) -> String {
