@@ -250,8 +250,10 @@ fn run(
         }
         jitters_ms.push(sent_at.saturating_duration_since(due).as_secs_f64() * 1000.0);
         report.sent += 1;
-        // The vehicle follows the plan with some lag: compare where it is against where the
-        // plan said it would be one reported sample ago.
+        // Compare the vehicle's latest reported position (one that arrived within the last
+        // tick, so a stale report is never compared twice) with this tick's sample. The
+        // report's own age (up to a telemetry period) counts as error: the figure is an upper
+        // bound on how far the vehicle is off its plan.
         if let Some(actual) = reported_position(session, &settings.world, due - period) {
             let error = (actual - sample.look_from_m).norm();
             squared_error += error * error;
