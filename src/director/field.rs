@@ -32,16 +32,18 @@ fn free_port() -> std::io::Result<u16> {
     Ok(UdpSocket::bind("127.0.0.1:0")?.local_addr()?.port())
 }
 
-/// The simulated Solo alone, booted at `home`, standing on the ground under `start_m`, sending
-/// its telemetry to `gcs`.
+/// The simulated Solo, booted at `home`, standing on the ground under `start_m`, sending its
+/// telemetry to `gcs` (and, with `onboard`, its Piksi's SBP where that says).
 pub fn simulated_vehicle(
     gcs: SocketAddr,
     start_m: Vec3,
     home: GeodeticOrigin,
+    onboard: Option<SoloPiksiConfig>,
 ) -> std::io::Result<SoloServer> {
     let mut config = SoloConfig::with_gcs(gcs);
     config.home = home;
     config.start_m = Vec3::new(start_m.x, start_m.y, 0.0);
+    config.piksi = onboard;
     SoloServer::spawn(config).map_err(std::io::Error::other)
 }
 
@@ -55,16 +57,12 @@ impl SimulatedField {
     ) -> std::io::Result<SimulatedField> {
         let origin = DEFAULT_HOME;
         let drone_port = free_port()?;
-        let mut config = SoloConfig::with_gcs(gcs);
-        config.home = origin;
-        config.start_m = Vec3::new(vehicle_start_m.x, vehicle_start_m.y, 0.0);
         let onboard = SoloPiksiConfig::rtk(([127, 0, 0, 1], drone_port).into());
         let mut drone = TrackerSettings::named(DRONE_TRACKER);
         drone.sender_id = Some(onboard.sender_id);
         drone.origin = Some(origin);
         drone.lever_arm_m = onboard.lever_arm_m;
-        config.piksi = Some(onboard);
-        let vehicle = SoloServer::spawn(config).map_err(std::io::Error::other)?;
+        let vehicle = simulated_vehicle(gcs, vehicle_start_m, origin, Some(onboard))?;
         let mut trackers = Vec::new();
         let mut specs = Vec::new();
         for (i, subject) in scene.subjects.iter().enumerate() {

@@ -160,7 +160,7 @@ impl Director {
             let home = origin.expect("set for the simulated Solo");
             Some(SimulatedParts {
                 _field: None,
-                _vehicle: Some(simulated_vehicle(gcs, start, home)?),
+                _vehicle: Some(simulated_vehicle(gcs, start, home, None)?),
             })
         } else {
             None

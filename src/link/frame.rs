@@ -6,10 +6,10 @@
 //! (a live stream has no other framing to trust); a candidate frame of a message id the dialect
 //! does not know is counted as unknown and treated the same way, since its CRC cannot be checked
 //! and a false magic byte in junk looks just like it; a payload that does not parse is counted
-//! and skipped whole; a frame its datagram cuts short is counted as truncated. Framing does not depend on how a stream is cut into reads; a datagram,
-//! though, ends every frame begun in it (`push_datagram`), so on UDP a false magic never holds
-//! the frames behind it back. Every good frame is returned with its exact bytes, so the caller can
-//! record it.
+//! and skipped whole; a frame its datagram cuts short is counted as truncated. Framing does not
+//! depend on how a stream is cut into reads; a datagram, though, ends every frame begun in it
+//! (`push_datagram`), so on UDP a false magic never holds the frames behind it back. Every good
+//! frame is returned with its exact bytes, so the caller can record it.
 
 use std::collections::BTreeMap;
 

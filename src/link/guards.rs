@@ -1,10 +1,10 @@
 //! The stream's guards (issue 5's watchdogs): what stops a transition while it streams, so that
 //! the caller holds the vehicle (abort-and-hold, as far as the link allows).
 //!
-//! Owns: the lost-link guard (nothing from the vehicle for [`LINK_LOST_AFTER`]), the geofence guard
-//! (the vehicle outside the fence now, or predicted to be within a horizon), the tracker guard
-//! (a subject's tracker stale or degraded), and [`all_of`], which asks each in turn. Each is a
-//! [`Guard`]: asked before every setpoint, it names the reason to stop.
+//! Owns: the lost-link guard (nothing from the vehicle for [`LINK_LOST_AFTER`]), the geofence
+//! guard (the vehicle outside the fence now, or predicted to be within a horizon), the tracker
+//! guard (a subject's tracker stale or degraded), and [`all_of`], which asks each in turn. Each
+//! is a [`Guard`]: asked before every setpoint, it names the reason to stop.
 //!
 //! The geofence prediction is relative to the plan, which the planner already keeps inside the
 //! fence: the vehicle's position `h` seconds on is predicted as where the plan will be then,

@@ -263,7 +263,7 @@ impl Session {
     }
 
     /// The holds so far: an action remembers it when it begins.
-    fn holds(&self) -> u64 {
+    pub(crate) fn holds(&self) -> u64 {
         self.shared.holds.load(Ordering::SeqCst)
     }
 
@@ -279,7 +279,7 @@ impl Session {
 
     /// Send for an action begun at `epoch` (`None`: whatever holds came), unless a hold came
     /// since: checked and sent under the gate a hold counts itself under.
-    fn send_for(
+    pub(crate) fn send_for(
         &self,
         epoch: Option<u64>,
         what: &str,
@@ -440,10 +440,10 @@ impl Session {
         })
     }
 
-    /// Abort-and-hold's vehicle half: BRAKE, re-sent until the heartbeat confirms it. (The
-    /// caller stops any stream first: see `stream::abort_and_hold`.) Every director action
-    /// under way (a mode change, arming, a take-off, a command) stops sending first, so
-    /// nothing it sends can follow the BRAKE. Returns the time to the confirmation.
+    /// Abort-and-hold's vehicle half: BRAKE, re-sent until the heartbeat confirms it. Every
+    /// action under way (a streaming transition, a mode change, arming, a take-off, a command)
+    /// stops sending first, so nothing it sends can follow the BRAKE. Returns the time to the
+    /// confirmation.
     pub fn brake(&self, timeout: Duration) -> Result<Duration, LinkError> {
         {
             let _gate = self
@@ -459,20 +459,53 @@ impl Session {
     /// Read a parameter (PARAM_REQUEST_READ by name, re-sent until its PARAM_VALUE arrives).
     pub fn read_param(&self, name: &str, timeout: Duration) -> Result<f32, LinkError> {
         let target = self.vehicle();
+        let request = MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+            param_index: -1,
+            target_system: target.system_id,
+            target_component: target.component_id,
+            param_id: param_id(name).into(),
+        });
+        self.param_until(&format!("reading {name}"), name, &request, timeout, |_| {
+            true
+        })
+    }
+
+    /// Set a parameter, confirmed by its PARAM_VALUE.
+    pub fn set_param(&self, name: &str, value: f32, timeout: Duration) -> Result<(), LinkError> {
+        let target = self.vehicle();
+        let request = MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: value,
+            target_system: target.system_id,
+            target_component: target.component_id,
+            param_id: param_id(name).into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        });
+        let what = format!("setting {name} to {value}");
+        self.param_until(&what, name, &request, timeout, |v| {
+            (v - value).abs() <= 1e-6 * value.abs().max(1.0)
+        })
+        .map(|_| ())
+    }
+
+    /// Send `request`, re-sent until a PARAM_VALUE of `name` that `accept`s arrives: its value.
+    fn param_until(
+        &self,
+        what: &str,
+        name: &str,
+        request: &MavMessage,
+        timeout: Duration,
+        accept: impl Fn(f32) -> bool,
+    ) -> Result<f32, LinkError> {
         let started = Instant::now();
         let until = started + timeout;
         while Instant::now() < until {
-            self.send(&MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
-                param_index: -1,
-                target_system: target.system_id,
-                target_component: target.component_id,
-                param_id: param_id(name).into(),
-            }))?;
+            self.send(request)?;
             let retry_at = Instant::now() + RETRY_EVERY;
             while Instant::now() < retry_at.min(until) {
                 if let Some(p) = &self.state().last_param
                     && p.at >= started
                     && p.value.0 == name
+                    && accept(p.value.1)
                 {
                     return Ok(p.value.1);
                 }
@@ -480,39 +513,7 @@ impl Session {
             }
         }
         Err(LinkError::Timeout {
-            what: format!("reading {name}"),
-            timeout_s: timeout.as_secs_f64(),
-        })
-    }
-
-    /// Set a parameter, confirmed by its PARAM_VALUE.
-    pub fn set_param(&self, name: &str, value: f32, timeout: Duration) -> Result<(), LinkError> {
-        let target = self.vehicle();
-        let id = param_id(name);
-        let started = Instant::now();
-        let until = started + timeout;
-        while Instant::now() < until {
-            self.send(&MavMessage::PARAM_SET(PARAM_SET_DATA {
-                param_value: value,
-                target_system: target.system_id,
-                target_component: target.component_id,
-                param_id: id.into(),
-                param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
-            }))?;
-            let retry_at = Instant::now() + RETRY_EVERY;
-            while Instant::now() < retry_at.min(until) {
-                if let Some(p) = &self.state().last_param
-                    && p.at >= started
-                    && p.value.0 == name
-                    && (p.value.1 - value).abs() <= 1e-6 * value.abs().max(1.0)
-                {
-                    return Ok(());
-                }
-                std::thread::sleep(Duration::from_millis(2));
-            }
-        }
-        Err(LinkError::Timeout {
-            what: format!("setting {name} to {value}"),
+            what: what.to_string(),
             timeout_s: timeout.as_secs_f64(),
         })
     }

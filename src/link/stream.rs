@@ -10,10 +10,10 @@
 //!
 //! Abort-and-hold ([`abort_and_hold`]) sets the flag, which the stream sees before its next
 //! send, and switches the vehicle to BRAKE from the calling thread, never queued behind a
-//! setpoint, re-sent until the heartbeat confirms it. The flag is set under the same lock the
-//! stream holds from its last look at the flag until its setpoints have left, so no setpoint
-//! can follow the BRAKE request onto the wire; the abort waits at most for one send in
-//! progress (microseconds).
+//! setpoint, re-sent until the heartbeat confirms it. The stream is one of the session's
+//! actions (see `Session::brake`): it sends each setpoint only if no hold has come since it
+//! started, checked under the gate the hold counts itself under, so no setpoint can follow a
+//! BRAKE request onto the wire, whoever asked for the BRAKE.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -73,42 +73,22 @@ pub struct StreamReport {
 
 /// A running stream.
 pub struct Stream {
-    abort: Arc<AbortGate>,
+    abort: Arc<AtomicBool>,
     progress: Arc<Mutex<StreamProgress>>,
     thread: Option<JoinHandle<StreamReport>>,
 }
 
-/// The abort flag, and the lock that keeps it from being set while a tick's setpoints are
-/// between the stream's last look at the flag and the wire.
-#[derive(Debug, Default)]
-struct AbortGate {
-    aborted: AtomicBool,
-    sending: Mutex<()>,
-}
-
-impl AbortGate {
-    fn abort(&self) {
-        let _sending = self.sending.lock().unwrap_or_else(PoisonError::into_inner);
-        self.aborted.store(true, Ordering::SeqCst);
-    }
-
-    fn is_aborted(&self) -> bool {
-        self.aborted.load(Ordering::SeqCst)
-    }
-}
-
-/// What stops a stream; cheap to clone and to use from any thread. Once `abort` returns, the
-/// stream sends nothing more.
+/// The flag that stops a stream; cheap to clone and to set from any thread.
 #[derive(Clone, Debug)]
-pub struct AbortHandle(Arc<AbortGate>);
+pub struct AbortHandle(Arc<AtomicBool>);
 
 impl AbortHandle {
     pub fn abort(&self) {
-        self.0.abort();
+        self.0.store(true, Ordering::SeqCst);
     }
 
     pub fn is_aborted(&self) -> bool {
-        self.0.is_aborted()
+        self.0.load(Ordering::SeqCst)
     }
 }
 
@@ -120,7 +100,9 @@ impl Stream {
         settings: StreamSettings,
         guard: Option<Guard>,
     ) -> std::io::Result<Stream> {
-        let abort = Arc::new(AbortGate::default());
+        let abort = Arc::new(AtomicBool::new(false));
+        // A hold from here on ends the stream.
+        let epoch = session.holds();
         let progress = Arc::new(Mutex::new(StreamProgress {
             planned: trajectory.samples.len(),
             ..StreamProgress::default()
@@ -129,7 +111,17 @@ impl Stream {
         let shared = progress.clone();
         let thread = std::thread::Builder::new()
             .name("link-stream".into())
-            .spawn(move || run(&session, &trajectory, &settings, guard, &flag, &shared))?;
+            .spawn(move || {
+                run(
+                    &session,
+                    epoch,
+                    &trajectory,
+                    &settings,
+                    guard,
+                    &flag,
+                    &shared,
+                )
+            })?;
         Ok(Stream {
             abort,
             progress,
@@ -162,7 +154,7 @@ impl Stream {
 impl Drop for Stream {
     fn drop(&mut self) {
         if let Some(t) = self.thread.take() {
-            self.abort.abort();
+            self.abort.store(true, Ordering::SeqCst);
             let _ = t.join();
         }
     }
@@ -189,12 +181,14 @@ fn reported_position(session: &Session, world: &WorldFrame, since: Instant) -> O
     (at >= since).then_some(position)
 }
 
+/// The stream's thread: `epoch` is the session's holds when it started.
 fn run(
     session: &Session,
+    epoch: u64,
     trajectory: &TimedTrajectory,
     settings: &StreamSettings,
     mut guard: Option<Guard>,
-    abort: &AbortGate,
+    abort: &AtomicBool,
     progress: &Mutex<StreamProgress>,
 ) -> StreamReport {
     let period = Duration::from_secs_f64(1.0 / trajectory.rate_hz);
@@ -209,7 +203,7 @@ fn run(
     for (k, sample) in trajectory.samples.iter().enumerate() {
         let due = start + period * k as u32;
         loop {
-            if abort.is_aborted() {
+            if abort.load(Ordering::SeqCst) {
                 report.stopped = Some("aborted".into());
                 break;
             }
@@ -228,7 +222,7 @@ fn run(
                 })
             })
         {
-            abort.abort();
+            abort.store(true, Ordering::SeqCst);
             report.stopped = Some(reason);
         }
         if report.stopped.is_some() {
@@ -237,13 +231,14 @@ fn run(
         let position = position_target(sample, &settings.world, target, session.uptime_ms());
         let gimbal = gimbal_target(sample, settings.gimbal, target);
         let sent_at = Instant::now();
-        {
-            let _sending = abort.sending.lock().unwrap_or_else(PoisonError::into_inner);
-            if abort.is_aborted() {
+        let send = |m| session.send_for(Some(epoch), "streaming", m);
+        match send(&position).and_then(|()| send(&gimbal)) {
+            Ok(()) => {}
+            Err(LinkError::Held { .. }) => {
                 report.stopped = Some("aborted".into());
                 break;
             }
-            if let Err(e) = session.send(&position).and_then(|()| session.send(&gimbal)) {
+            Err(e) => {
                 report.stopped = Some(format!("cannot send setpoints: {e}"));
                 break;
             }
@@ -251,7 +246,7 @@ fn run(
         jitters_ms.push(sent_at.saturating_duration_since(due).as_secs_f64() * 1000.0);
         report.sent += 1;
         // Compare the vehicle's latest reported position (one that arrived within the last
-        // tick, so a stale report is never compared twice) with this tick's sample. The
+        // tick) with this tick's sample. The
         // report's own age (up to a telemetry period) counts as error: the figure is an upper
         // bound on how far the vehicle is off its plan.
         if let Some(actual) = reported_position(session, &settings.world, due - period) {

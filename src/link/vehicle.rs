@@ -287,9 +287,8 @@ impl VehicleState {
     }
 
     /// Seconds since anything came from the autopilot: what says whether the link is up. A
-    /// 1 Hz heartbeat alone cannot: on a radio losing a fifth of its frames, a 2 s watchdog on
-    /// it alone would fire about once a minute, while the 10 Hz position stream shows the link
-    /// is up; when the link is down, everything stops at once.
+    /// 1 Hz heartbeat alone cannot: one lost heartbeat brings its age to 2 s, while the 10 Hz
+    /// position stream shows the link is up; when the link is down, everything stops at once.
     pub fn silent_s(&self, now: Instant) -> Option<f64> {
         self.heard_at
             .map(|at| now.saturating_duration_since(at).as_secs_f64())

@@ -19,7 +19,6 @@ const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
 
 #[derive(Default)]
 struct State {
-    interrupted: bool,
     stream: Option<AbortHandle>,
     /// The hold's confirmation time (ms), or why there was none; `None` until it ends.
     held: Option<Result<f64, String>>,
@@ -29,6 +28,7 @@ struct State {
 #[derive(Clone, Default)]
 pub struct Interrupt {
     state: Arc<Mutex<State>>,
+    /// Set (once) under `state`'s lock.
     interrupted: Arc<AtomicBool>,
 }
 
@@ -50,8 +50,7 @@ impl Interrupt {
     /// What the handler does: stop the stream (if any), then BRAKE until confirmed.
     pub fn hold(&self, session: &Session) {
         let stream = {
-            let mut state = self.lock();
-            state.interrupted = true;
+            let state = self.lock();
             self.interrupted.store(true, Ordering::SeqCst);
             state.stream.clone()
         };
@@ -77,7 +76,7 @@ impl Interrupt {
         start: impl FnOnce() -> std::io::Result<Stream>,
     ) -> Option<std::io::Result<Stream>> {
         let mut state = self.lock();
-        if state.interrupted {
+        if self.is_set() {
             return None;
         }
         let started = start();
