@@ -20,10 +20,11 @@ use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
 use cinepilot::link::signing::Signing;
 use cinepilot::link::{
     CopterMode, LinkError, LinkUrl, Session, SessionSettings, Stream, StreamSettings,
-    abort_and_hold, encode_v2, read_tlog,
+    TakeOffTimeouts, abort_and_hold, encode_v2, read_tlog,
 };
 use mavlink::dialects::ardupilotmega::{
-    COMMAND_ACK_DATA, HEARTBEAT_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavResult,
+    COMMAND_ACK_DATA, EKF_STATUS_REPORT_DATA, EkfStatusFlags, GPS_RAW_INT_DATA, GpsFixType,
+    HEARTBEAT_DATA, HOME_POSITION_DATA, MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavResult,
     MavState, MavType,
 };
 use mavlink::{MavHeader, Message};
@@ -56,6 +57,48 @@ fn heartbeat(mode: u32) -> MavMessage {
         system_status: MavState::MAV_STATE_ACTIVE,
         mavlink_version: 3,
     })
+}
+
+/// What says the scripted vehicle can arm: a 3D fix, an EKF with an absolute position, a home.
+fn ready_telemetry() -> [MavMessage; 3] {
+    [
+        MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+            time_usec: 0,
+            lat: 374_275_000,
+            lon: -1_221_697_000,
+            alt: 30_000,
+            eph: 70,
+            epv: 110,
+            vel: 0,
+            cog: 0,
+            fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+            satellites_visible: 14,
+        }),
+        MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA {
+            velocity_variance: 0.02,
+            pos_horiz_variance: 0.02,
+            pos_vert_variance: 0.02,
+            compass_variance: 0.01,
+            terrain_alt_variance: 0.0,
+            flags: EkfStatusFlags::EKF_ATTITUDE
+                | EkfStatusFlags::EKF_VELOCITY_HORIZ
+                | EkfStatusFlags::EKF_VELOCITY_VERT
+                | EkfStatusFlags::EKF_POS_HORIZ_ABS
+                | EkfStatusFlags::EKF_POS_VERT_ABS,
+        }),
+        MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+            latitude: 374_275_000,
+            longitude: -1_221_697_000,
+            altitude: 30_000,
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            q: [1.0, 0.0, 0.0, 0.0],
+            approach_x: 0.0,
+            approach_y: 0.0,
+            approach_z: 0.0,
+        }),
+    ]
 }
 
 const VEHICLE: MavHeader = MavHeader {
@@ -143,6 +186,9 @@ impl FakeVehicle {
                     if !quiet.load(Ordering::SeqCst) {
                         let beat = heartbeat(m.load(Ordering::SeqCst));
                         let _ = socket.send_to(&encode_v2(VEHICLE, &beat), p);
+                        for message in ready_telemetry() {
+                            let _ = socket.send_to(&encode_v2(VEHICLE, &message), p);
+                        }
                     }
                     if with_gimbal.load(Ordering::SeqCst) {
                         let _ = socket.send_to(&encode_v2(GIMBAL, &gimbal_heartbeat()), p);
@@ -339,7 +385,9 @@ fn abort_and_hold_ends_an_action_under_way_and_nothing_it_sends_follows_the_brak
         .wait_for_heartbeat(Duration::from_secs(5))
         .expect("heartbeat");
     let taking_off = session.clone();
-    let take_off = std::thread::spawn(move || taking_off.take_off(5.0, Duration::from_secs(20)));
+    let take_off = std::thread::spawn(move || {
+        taking_off.take_off(5.0, TakeOffTimeouts::default(), &mut |_| {})
+    });
     std::thread::sleep(Duration::from_millis(600));
     abort_and_hold(&session, None, Duration::from_secs(5)).expect("BRAKE confirmed");
     let aborted_at = Instant::now();

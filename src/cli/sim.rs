@@ -51,6 +51,11 @@ pub struct VehicleArgs {
     pub at: Vec<f64>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Boot as a real autopilot does: a GPS 3D fix (and home) after GPS_S seconds, a position
+    /// estimate good enough to arm after EKF_S (ArduCopter SITL: 7 and 38). Default: ready at
+    /// once.
+    #[arg(long, num_args = 2, value_names = ["GPS_S", "EKF_S"])]
+    pub boot: Option<Vec<f64>>,
     /// Stop after this many seconds (else on Ctrl-C).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
@@ -280,6 +285,18 @@ fn run_vehicle(args: &VehicleArgs, out: &mut impl Write) -> Result<(), CliError>
     config.piksi = args.piksi_to.map(SoloPiksiConfig::rtk);
     if args.wind {
         config.wind = WindConfig::light();
+    }
+    if let Some(boot) = &args.boot {
+        if !boot.iter().all(|s| s.is_finite() && *s >= 0.0) {
+            return Err(CliError::BadInput(format!(
+                "--boot: {} {} are not times from boot",
+                boot[0], boot[1]
+            )));
+        }
+        config.boot = crate::sim::solo::BootTimes {
+            gps_fix_after_s: boot[0],
+            position_estimate_after_s: boot[0].max(boot[1]),
+        };
     }
     let server =
         SoloServer::spawn(config).map_err(|e| CliError::BadInput(format!("--gcs: {e}")))?;

@@ -21,7 +21,7 @@ use crate::director::service::{
 use crate::director::snapshot::{DirectorConfig, FlightState, Preview, ShotOption};
 use crate::director::{FLIGHT_MARGIN_M, flight_plan_settings, pose, subjects};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
-use crate::link::{Session, Stream, StreamSettings, flight_guards};
+use crate::link::{Readiness, Session, Stream, StreamSettings, TakeOffTimeouts, flight_guards};
 
 /// The worker thread's state.
 pub(crate) struct Worker {
@@ -213,9 +213,26 @@ impl Worker {
         match command {
             Command::Preview(index) => self.plan_preview(index),
             Command::Fly => self.fly(),
-            Command::TakeOff(height_m) => self.act("take-off", |s| {
-                s.take_off(height_m, Duration::from_secs(60))
-            }),
+            Command::TakeOff(height_m) => {
+                let shared = self.shared.clone();
+                // What the vehicle still lacks goes to the status line and the log as it changes.
+                let mut progress = move |r: &Readiness| {
+                    let what = if r.is_ready() {
+                        "take-off".to_string()
+                    } else {
+                        format!("take-off: waiting, {}", r.summary())
+                    };
+                    shared.update(|s| s.flight = FlightState::Acting { what: what.clone() });
+                    shared.log(if r.is_ready() {
+                        "take-off: the vehicle is ready to arm".to_string()
+                    } else {
+                        format!("take-off: not ready to arm: {}", r.summary())
+                    });
+                };
+                self.act("take-off", |s| {
+                    s.take_off(height_m, TakeOffTimeouts::default(), &mut progress)
+                })
+            }
             Command::Land => self.act("landing", |s| s.land().map(|_| ())),
             Command::SetPace(pace) => self.config.profile.pace_factor = pace,
             Command::ReturnToLaunch => {

@@ -5,14 +5,18 @@
 //! (`frame`), telemetry logs (`tlog`), the vehicle's state from its telemetry (`vehicle`),
 //! trajectory samples as setpoints (`setpoint`), and the live session: reader, heartbeat,
 //! commands retried until acknowledged, mode changes confirmed by the heartbeat, parameters
-//! confirmed by PARAM_VALUE, and BRAKE (`session`); streaming a timed trajectory at a steady
+//! confirmed by PARAM_VALUE, and BRAKE (`session`); the director's actions on it (telemetry
+//! rates, GUID_TIMEOUT, waiting until the vehicle can arm, arming, take-off, landing, RTL:
+//! `actions`) and what arming waits for (`readiness`); streaming a timed trajectory at a steady
 //! rate with its guard, jitter and tracking error, and abort-and-hold (`stream`); the guards
 //! that stop a stream: lost link, geofence (now or predicted), stale trackers (`guards`);
 //! MAVLink 2 signing (`signing`).
 
+pub mod actions;
 pub mod connection;
 pub mod frame;
 pub mod guards;
+pub mod readiness;
 pub mod session;
 pub mod setpoint;
 pub mod signing;
@@ -20,9 +24,11 @@ pub mod stream;
 pub mod tlog;
 pub mod vehicle;
 
+pub use actions::TakeOffTimeouts;
 pub use connection::LinkUrl;
 pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
 pub use guards::{FENCE_HORIZON_S, all_of, fence_guard, flight_guards, link_guard, tracker_guard};
+pub use readiness::{Missing, Readiness};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
 pub use stream::{
     AbortHandle, Guard, GuardTick, Stream, StreamProgress, StreamReport, StreamSettings,

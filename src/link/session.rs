@@ -1,6 +1,10 @@
 //! A live MAVLink session with one vehicle: the reader thread (framing, the `.tlog`, the vehicle
 //! state, the link watchdog), the ground-station heartbeat at 1 Hz, commands retried until
-//! acknowledged, and abort-and-hold.
+//! acknowledged, mode changes confirmed by the heartbeat, parameters, and abort-and-hold. The
+//! director's actions built on them (arming, take-off, ...) are in `actions`.
+//!
+//! Waiters (a command's acknowledgement, a mode, a parameter) are woken by the reader as each
+//! batch of frames arrives, not by polling.
 //!
 //! Every frame in and out goes to the session's `.tlog`. Sends are never queued: any thread may
 //! send at once through the shared socket, which is what lets abort-and-hold overtake a
@@ -9,7 +13,7 @@
 use std::io;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU8, AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -34,7 +38,7 @@ pub const LINK_LOST_AFTER: Duration = Duration::from_secs(2);
 const RECONNECT_MIN: Duration = Duration::from_millis(100);
 const RECONNECT_MAX: Duration = Duration::from_secs(2);
 /// A command is re-sent this often until acknowledged.
-const RETRY_EVERY: Duration = Duration::from_millis(250);
+pub(super) const RETRY_EVERY: Duration = Duration::from_millis(250);
 /// Abort-and-hold re-sends the mode change this often until the heartbeat shows it.
 const ABORT_RETRY_EVERY: Duration = Duration::from_millis(50);
 /// Link events kept for a reader; later ones are dropped while it is full.
@@ -104,14 +108,40 @@ pub enum LinkEvent {
 pub enum LinkError {
     #[error("cannot send to the vehicle: {0}")]
     Io(#[from] io::Error),
-    #[error("{what}: no answer from the vehicle within {timeout_s:.1} s")]
-    Timeout { what: String, timeout_s: f64 },
-    #[error("{what}: the vehicle refused ({result:?})")]
-    Refused { what: String, result: MavResult },
+    #[error("{what}: no answer from the vehicle within {timeout_s:.1} s{}", said_suffix(.said))]
+    Timeout {
+        what: String,
+        timeout_s: f64,
+        /// The vehicle's warnings meanwhile (STATUSTEXT), if any.
+        said: Vec<String>,
+    },
+    #[error("{what}: the vehicle refused ({result:?}){}", said_suffix(.said))]
+    Refused {
+        what: String,
+        result: MavResult,
+        /// Why, in the vehicle's words: the warnings (STATUSTEXT) sent with the refusal.
+        said: Vec<String>,
+    },
+    /// The vehicle did not become armable in time.
+    #[error("arming: the vehicle was not ready to arm after {waited_s:.0} s: {missing}")]
+    NotReady { waited_s: f64, missing: String },
     /// Abort-and-hold came while the action was under way: it sends nothing more.
     #[error("{what}: stopped by abort-and-hold")]
     Held { what: String },
 }
+
+/// `": the vehicle said: a; b"`, or nothing.
+fn said_suffix(said: &[String]) -> String {
+    if said.is_empty() {
+        String::new()
+    } else {
+        format!(": the vehicle said: {}", said.join("; "))
+    }
+}
+
+/// How long a refusal waits for the vehicle's reasons when none came with it (ArduCopter
+/// queues its STATUSTEXT beside the COMMAND_ACK, so it may follow it).
+const REASONS_GRACE: Duration = Duration::from_millis(300);
 
 struct Shared {
     settings: SessionSettings,
@@ -130,9 +160,18 @@ struct Shared {
     holds: AtomicU64,
     /// Held while an action checks `holds` and sends, and while a hold counts itself.
     action_gate: Mutex<()>,
+    /// Counts the reader's batches (and holds): waiters sleep on `news_arrived` until it moves.
+    news: Mutex<u64>,
+    news_arrived: Condvar,
 }
 
 impl Shared {
+    /// Wake every waiter: the state changed, or a hold came.
+    fn announce(&self) {
+        *self.news.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+        self.news_arrived.notify_all();
+    }
+
     fn send(&self, message: &MavMessage) -> io::Result<()> {
         let header = MavHeader {
             system_id: u32::from(self.settings.gcs_system_id),
@@ -193,6 +232,8 @@ impl Session {
             started: Instant::now(),
             holds: AtomicU64::new(0),
             action_gate: Mutex::new(()),
+            news: Mutex::new(0),
+            news_arrived: Condvar::new(),
         });
         let reader = {
             let shared = shared.clone();
@@ -262,13 +303,37 @@ impl Session {
         })
     }
 
+    /// Sleep until the reader brings news (or a hold comes), at most `timeout`.
+    pub fn wait_for_news(&self, timeout: Duration) {
+        let seen = self.shared.news.lock().unwrap_or_else(|e| e.into_inner());
+        let start = *seen;
+        let _ = self
+            .shared
+            .news_arrived
+            .wait_timeout_while(seen, timeout, |n| *n == start);
+    }
+
+    /// The vehicle's warnings since `since`; when there are none, what comes within
+    /// [`REASONS_GRACE`].
+    fn reasons_since(&self, since: Instant) -> Vec<String> {
+        let until = Instant::now() + REASONS_GRACE;
+        loop {
+            let said = self.state().warnings_since(since);
+            let now = Instant::now();
+            if !said.is_empty() || now >= until {
+                return said;
+            }
+            self.wait_for_news(until - now);
+        }
+    }
+
     /// The holds so far: an action remembers it when it begins.
     pub(crate) fn holds(&self) -> u64 {
         self.shared.holds.load(Ordering::SeqCst)
     }
 
     /// An action begun at `epoch` goes on only while no hold has come since.
-    fn still_wanted(&self, epoch: Option<u64>, what: &str) -> Result<(), LinkError> {
+    pub(super) fn still_wanted(&self, epoch: Option<u64>, what: &str) -> Result<(), LinkError> {
         match epoch {
             Some(e) if e != self.holds() => Err(LinkError::Held {
                 what: what.to_string(),
@@ -294,24 +359,26 @@ impl Session {
         Ok(self.shared.send(message)?)
     }
 
-    fn wait_until(
+    pub(super) fn wait_until(
         &self,
         epoch: Option<u64>,
         what: &str,
         timeout: Duration,
         mut done: impl FnMut() -> bool,
     ) -> Result<(), LinkError> {
-        let until = Instant::now() + timeout;
+        let started = Instant::now();
+        let until = started + timeout;
         while Instant::now() < until {
             self.still_wanted(epoch, what)?;
             if done() {
                 return Ok(());
             }
-            std::thread::sleep(Duration::from_millis(5));
+            self.wait_for_news(until.saturating_duration_since(Instant::now()));
         }
         Err(LinkError::Timeout {
             what: what.to_string(),
             timeout_s: timeout.as_secs_f64(),
+            said: self.state().warnings_since(started),
         })
     }
 
@@ -327,7 +394,7 @@ impl Session {
         self.command_for(self.holds(), what, command, params, timeout)
     }
 
-    fn command_for(
+    pub(super) fn command_for(
         &self,
         epoch: u64,
         what: &str,
@@ -372,15 +439,21 @@ impl Session {
                         result => Err(LinkError::Refused {
                             what: what.to_string(),
                             result,
+                            said: self.reasons_since(sent_at),
                         }),
                     };
                 }
-                std::thread::sleep(Duration::from_millis(2));
+                self.wait_for_news(
+                    retry_at
+                        .min(until)
+                        .saturating_duration_since(Instant::now()),
+                );
             }
         }
         Err(LinkError::Timeout {
             what: what.to_string(),
             timeout_s: timeout.as_secs_f64(),
+            said: self.state().warnings_since(sent_at),
         })
     }
 
@@ -391,7 +464,7 @@ impl Session {
 
     /// The mode change for an action begun at `epoch` (`None`: the hold itself, which no
     /// later hold ends).
-    fn mode_until_confirmed(
+    pub(super) fn mode_until_confirmed(
         &self,
         epoch: Option<u64>,
         mode: CopterMode,
@@ -431,12 +504,17 @@ impl Session {
                 {
                     return Ok(started.elapsed());
                 }
-                std::thread::sleep(Duration::from_millis(1));
+                self.wait_for_news(
+                    retry_at
+                        .min(until)
+                        .saturating_duration_since(Instant::now()),
+                );
             }
         }
         Err(LinkError::Timeout {
             what,
             timeout_s: timeout.as_secs_f64(),
+            said: self.state().warnings_since(started),
         })
     }
 
@@ -453,6 +531,7 @@ impl Session {
                 .unwrap_or_else(|e| e.into_inner());
             self.shared.holds.fetch_add(1, Ordering::SeqCst);
         }
+        self.shared.announce();
         self.mode_until_confirmed(None, CopterMode::Brake, timeout, ABORT_RETRY_EVERY)
     }
 
@@ -509,169 +588,18 @@ impl Session {
                 {
                     return Ok(p.value.1);
                 }
-                std::thread::sleep(Duration::from_millis(2));
+                self.wait_for_news(
+                    retry_at
+                        .min(until)
+                        .saturating_duration_since(Instant::now()),
+                );
             }
         }
         Err(LinkError::Timeout {
             what: what.to_string(),
             timeout_s: timeout.as_secs_f64(),
+            said: self.state().warnings_since(started),
         })
-    }
-
-    /// Ask for the telemetry the console uses at the rates it needs: MAV_CMD_SET_MESSAGE_INTERVAL
-    /// per message, or, where the vehicle refuses or ignores it (older firmware such as the
-    /// Solo's), REQUEST_DATA_STREAM for all streams at 10 Hz.
-    // REQUEST_DATA_STREAM is deprecated in MAVLink and still what older ArduCopter needs.
-    #[allow(deprecated)]
-    pub fn request_telemetry(&self) -> Result<(), LinkError> {
-        const WANTED: [(u32, f64); 9] = [
-            (33, 10.0), // GLOBAL_POSITION_INT
-            (32, 10.0), // LOCAL_POSITION_NED
-            (30, 10.0), // ATTITUDE
-            (1, 2.0),   // SYS_STATUS
-            (147, 1.0), // BATTERY_STATUS
-            (24, 2.0),  // GPS_RAW_INT
-            (242, 0.5), // HOME_POSITION
-            (193, 2.0), // EKF_STATUS_REPORT
-            (285, 5.0), // GIMBAL_DEVICE_ATTITUDE_STATUS
-        ];
-        let mut refused = false;
-        for (id, rate_hz) in WANTED {
-            let params = [id as f32, (1e6 / rate_hz) as f32, 0.0, 0.0, 0.0, 0.0, 0.0];
-            let what = format!("message {id} at {rate_hz} Hz");
-            match self.command(
-                &what,
-                MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-                params,
-                Duration::from_secs(1),
-            ) {
-                Ok(()) => {}
-                Err(LinkError::Io(e)) => return Err(LinkError::Io(e)),
-                // No answer at all: firmware that ignores the command will ignore the rest.
-                Err(LinkError::Timeout { .. }) => {
-                    refused = true;
-                    break;
-                }
-                Err(_) => refused = true,
-            }
-        }
-        if refused {
-            let target = self.vehicle();
-            self.send(&MavMessage::REQUEST_DATA_STREAM(
-                mavlink::dialects::ardupilotmega::REQUEST_DATA_STREAM_DATA {
-                    req_message_rate: 10,
-                    target_system: target.system_id,
-                    target_component: target.component_id,
-                    req_stream_id:
-                        mavlink::dialects::ardupilotmega::MavDataStream::MAV_DATA_STREAM_ALL,
-                    start_stop: 1,
-                },
-            ))?;
-        }
-        Ok(())
-    }
-
-    /// Read GUID_TIMEOUT (how long the vehicle carries the last setpoint on when setpoints
-    /// stop) and set it to the profile's value, confirmed by PARAM_VALUE. Returns the value
-    /// the vehicle had, in seconds; an equal value is not written again.
-    pub fn configure_guided_timeout(&self, timeout_s: f64) -> Result<f64, LinkError> {
-        let timeout = Duration::from_secs(5);
-        let was_s = self.read_param("GUID_TIMEOUT", timeout)?;
-        if (was_s - timeout_s as f32).abs() > 1e-6 {
-            self.set_param("GUID_TIMEOUT", timeout_s as f32, timeout)?;
-        }
-        Ok(f64::from(was_s))
-    }
-
-    /// Arm, explicitly (the console never arms by itself).
-    pub fn arm(&self) -> Result<(), LinkError> {
-        self.arm_for(self.holds())
-    }
-
-    fn arm_for(&self, epoch: u64) -> Result<(), LinkError> {
-        let params = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-        match self.command_for(
-            epoch,
-            "arming",
-            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
-            params,
-            Duration::from_secs(5),
-        ) {
-            // A refusal of a repeated request (its first acknowledgement lost) is no failure if
-            // the heartbeat shows the vehicle armed.
-            Err(LinkError::Refused { .. }) if self.is_armed() => Ok(()),
-            other => other,
-        }
-    }
-
-    fn is_armed(&self) -> bool {
-        self.state().heartbeat.is_some_and(|h| h.value.armed)
-    }
-
-    /// GUIDED, arm, and take off to `height_m` above home; returns when the vehicle is within
-    /// 0.3 m of the height or `timeout` passes. An abort-and-hold at any step ends it there.
-    pub fn take_off(&self, height_m: f64, timeout: Duration) -> Result<(), LinkError> {
-        let epoch = self.holds();
-        self.mode_until_confirmed(
-            Some(epoch),
-            CopterMode::Guided,
-            Duration::from_secs(5),
-            RETRY_EVERY,
-        )?;
-        self.arm_for(epoch)?;
-        let params = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, height_m as f32];
-        let ground_m = self
-            .state()
-            .position
-            .map_or(0.0, |p| p.value.relative_alt_m);
-        match self.command_for(
-            epoch,
-            "take-off",
-            MavCmd::MAV_CMD_NAV_TAKEOFF,
-            params,
-            Duration::from_secs(5),
-        ) {
-            // A repeated request (the first acknowledgement lost) is refused once the take-off
-            // is under way: no failure if the vehicle is seen climbing soon after.
-            Err(refused @ LinkError::Refused { .. }) => {
-                let climbing = self.wait_until(
-                    Some(epoch),
-                    "seeing the climb",
-                    Duration::from_secs(3),
-                    || {
-                        self.is_armed()
-                            && self
-                                .state()
-                                .position
-                                .is_some_and(|p| p.value.relative_alt_m > ground_m + 0.05)
-                    },
-                );
-                if climbing.is_err() {
-                    return Err(refused);
-                }
-            }
-            other => other?,
-        }
-        self.wait_until(
-            Some(epoch),
-            "climbing to the take-off height",
-            timeout,
-            || {
-                self.state()
-                    .position
-                    .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
-            },
-        )
-    }
-
-    /// Land where the vehicle is (LAND mode), confirmed by the heartbeat.
-    pub fn land(&self) -> Result<Duration, LinkError> {
-        self.set_mode(CopterMode::Land, Duration::from_secs(5))
-    }
-
-    /// Return to launch (RTL mode), confirmed by the heartbeat.
-    pub fn return_to_launch(&self) -> Result<Duration, LinkError> {
-        self.set_mode(CopterMode::Rtl, Duration::from_secs(5))
     }
 
     /// Write what the `.tlog` holds to disk now (as before an exit that runs no destructors).
@@ -778,7 +706,7 @@ fn read_loop(shared: &Shared) {
                     if let Some(t) = state.status_texts.last() {
                         let _ = shared
                             .events
-                            .try_send(LinkEvent::StatusText(t.value.clone()));
+                            .try_send(LinkEvent::StatusText(t.value.text.clone()));
                     }
                 }
                 MavMessage::COMMAND_ACK(a) => {
@@ -792,6 +720,7 @@ fn read_loop(shared: &Shared) {
         }
         if changed {
             shared.state.store(Arc::new(state));
+            shared.announce();
         }
         shared.stats.store(Arc::new(framer.stats.clone()));
         let silent = shared.state.load().heard_at.map(|at| at.elapsed());

@@ -3,7 +3,8 @@
 //!
 //! Owns the reading of HEARTBEAT (mode, armed, status), GLOBAL_POSITION_INT, LOCAL_POSITION_NED,
 //! ATTITUDE, SYS_STATUS, BATTERY_STATUS, GPS_RAW_INT, HOME_POSITION, EKF_STATUS_REPORT, gimbal
-//! status (GIMBAL_DEVICE_ATTITUDE_STATUS, MOUNT_STATUS), STATUSTEXT, COMMAND_ACK and PARAM_VALUE.
+//! status (GIMBAL_DEVICE_ATTITUDE_STATUS, MOUNT_STATUS), STATUSTEXT (with its severity),
+//! COMMAND_ACK and PARAM_VALUE.
 //! Pure: the arrival time is an argument.
 
 use std::time::Instant;
@@ -106,6 +107,29 @@ pub struct Home {
     pub alt_msl_m: f64,
 }
 
+/// SYS_STATUS's sensor bits: which sensors and checks the autopilot has, uses and finds healthy
+/// (`MAV_SYS_STATUS_SENSOR`, including `MAV_SYS_STATUS_PREARM_CHECK`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sensors {
+    pub present: u32,
+    pub enabled: u32,
+    pub health: u32,
+}
+
+/// One STATUSTEXT line with its MAV_SEVERITY (0 emergency ... 7 debug).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StatusText {
+    pub severity: u8,
+    pub text: String,
+}
+
+impl StatusText {
+    /// MAV_SEVERITY_WARNING or worse: what the vehicle says when it refuses something.
+    pub fn is_warning(&self) -> bool {
+        self.severity <= 4
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CommandAck {
     pub command: MavCmd,
@@ -125,13 +149,15 @@ pub struct VehicleState {
     pub home: Option<Stamped<Home>>,
     /// EKF_STATUS_REPORT's flags.
     pub ekf_flags: Option<Stamped<u16>>,
+    /// SYS_STATUS's sensor bits.
+    pub sensors: Option<Stamped<Sensors>>,
     /// Gimbal pitch, radians.
     pub gimbal_pitch_rad: Option<Stamped<f64>>,
     pub last_ack: Option<Stamped<CommandAck>>,
     /// The latest PARAM_VALUE: name and value.
     pub last_param: Option<Stamped<(String, f32)>>,
     /// STATUSTEXT lines, oldest first (the last 50).
-    pub status_texts: Vec<Stamped<String>>,
+    pub status_texts: Vec<Stamped<StatusText>>,
     /// When anything last came from the autopilot (its heartbeat or any of its telemetry).
     pub heard_at: Option<Instant>,
 }
@@ -194,6 +220,14 @@ impl VehicleState {
                 );
             }
             MavMessage::SYS_STATUS(s) => {
+                self.sensors = stamp(
+                    at,
+                    Sensors {
+                        present: s.onboard_control_sensors_present.bits(),
+                        enabled: s.onboard_control_sensors_enabled.bits(),
+                        health: s.onboard_control_sensors_health.bits(),
+                    },
+                );
                 let remaining = (s.battery_remaining >= 0).then_some(s.battery_remaining as u8);
                 self.battery = stamp(
                     at,
@@ -258,7 +292,10 @@ impl VehicleState {
             }
             MavMessage::STATUSTEXT(s) => {
                 self.status_texts.push(Stamped {
-                    value: text_of(&s.text[..]),
+                    value: StatusText {
+                        severity: s.severity as u8,
+                        text: text_of(&s.text[..]),
+                    },
                     at,
                 });
                 if self.status_texts.len() > STATUS_TEXTS_KEPT {
@@ -296,6 +333,16 @@ impl VehicleState {
 
     pub fn mode(&self) -> Option<CopterMode> {
         self.heartbeat.map(|h| h.value.mode)
+    }
+
+    /// The warnings (MAV_SEVERITY_WARNING or worse) that arrived at or after `since`, oldest
+    /// first: what the vehicle said about a refusal.
+    pub fn warnings_since(&self, since: Instant) -> Vec<String> {
+        self.status_texts
+            .iter()
+            .filter(|t| t.at >= since && t.value.is_warning())
+            .map(|t| t.value.text.clone())
+            .collect()
     }
 }
 

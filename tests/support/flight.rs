@@ -9,7 +9,9 @@ use std::time::{Duration, Instant};
 use cinepilot::core::geometry::Vec3;
 use cinepilot::core::timing::TimedTrajectory;
 use cinepilot::link::setpoint::{GimbalCommand, WorldFrame};
-use cinepilot::link::{Guard, LinkUrl, Session, SessionSettings, Stream, StreamSettings};
+use cinepilot::link::{
+    Guard, LinkUrl, Session, SessionSettings, Stream, StreamSettings, TakeOffTimeouts,
+};
 use cinepilot::sim::{SoloConfig, SoloServer};
 
 #[path = "trajectories.rs"]
@@ -36,7 +38,7 @@ pub fn airborne(session_url: &str, gcs: Option<SocketAddr>) -> (Arc<Session>, So
         .expect("GUID_TIMEOUT read back");
     assert_eq!(now_s, 1.0);
     session
-        .take_off(5.0, Duration::from_secs(30))
+        .take_off(5.0, TakeOffTimeouts::default(), &mut |_| {})
         .expect("take-off");
     (Arc::new(session), sim)
 }

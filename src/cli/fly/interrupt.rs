@@ -33,13 +33,19 @@ pub struct Interrupt {
 }
 
 impl Interrupt {
-    /// Install the handler for `session` (once per process).
-    pub fn install(session: Arc<Session>) -> Interrupt {
+    /// Install the handler for `session` (once per process). The handler holds the session
+    /// weakly: when `fly` ends, however it ends, the session closes and its `.tlog` is
+    /// flushed; a Ctrl-C after that only exits.
+    pub fn install(session: &Arc<Session>) -> Interrupt {
         let interrupt = Interrupt::default();
         let handler = interrupt.clone();
+        let session = Arc::downgrade(session);
         // An error means a handler is already installed (a second `fly` in one process, as
         // in tests); Ctrl-C then keeps its first meaning.
-        let _ = ctrlc::set_handler(move || handler.hold(&session));
+        let _ = ctrlc::set_handler(move || match session.upgrade() {
+            Some(session) => handler.hold(&session),
+            None => std::process::exit(130),
+        });
         interrupt
     }
 

@@ -32,8 +32,8 @@ use crate::files::{default_vehicle_path, load_field_config, load_scene, load_veh
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
 use crate::link::{
-    LinkError, LinkUrl, Session, SessionSettings, Stream, StreamSettings, abort_and_hold,
-    flight_guards,
+    LinkError, LinkUrl, Readiness, Session, SessionSettings, Stream, StreamSettings,
+    TakeOffTimeouts, abort_and_hold, flight_guards,
 };
 use crate::sim::{SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
@@ -55,9 +55,14 @@ pub struct FlyArgs {
     /// The subject single-subject shots frame when a --to names none (default: the first).
     #[arg(long, value_name = "NAME")]
     pub primary: Option<String>,
-    /// Arm and take off to this height above home first (an explicit director action).
+    /// Arm and take off to this height above home first (an explicit director action). It
+    /// first waits until the vehicle can arm (GPS fix, EKF, pre-arm checks), printing what is
+    /// missing and the vehicle's own reasons.
     #[arg(long, value_name = "M")]
     pub takeoff: Option<f64>,
+    /// How long --takeoff waits for the vehicle to become ready to arm, seconds.
+    #[arg(long, value_name = "S", default_value_t = 120.0)]
+    pub ready_timeout: f64,
     /// Vehicle profile (default assets/vehicles/solo.toml).
     #[arg(long = "vehicle-profile", value_name = "FILE")]
     pub vehicle_profile: Option<PathBuf>,
@@ -151,6 +156,12 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         Ok::<_, CliError>((planning_scene, side, shot))
     };
     let first_shot = compose_shot(0)?.2;
+    if !(args.ready_timeout.is_finite() && args.ready_timeout >= 0.0) {
+        return Err(CliError::BadInput(format!(
+            "--ready-timeout: {} s is not a timeout",
+            args.ready_timeout
+        )));
+    }
     let signing = match &args.signing_key {
         Some(path) => Some(Signing {
             key: load_key(path).map_err(CliError::BadInput)?,
@@ -185,7 +196,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         }
     };
     // From here on Ctrl-C is abort-and-hold.
-    let interrupt = Interrupt::install(session.clone());
+    let interrupt = Interrupt::install(&session);
     let fail = |e: crate::link::LinkError| CliError::NoSafeResult(e.to_string());
     session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
     eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
@@ -197,14 +208,44 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         "fly: GUID_TIMEOUT was {guid_was_s} s, now {} s",
         profile.link.guid_timeout_s
     );
+    // What the vehicle still lacks before it can arm, on stderr as it changes.
+    let waiting_since = Instant::now();
+    let mut said_ready = false;
+    let mut progress = |r: &Readiness| {
+        let t_s = waiting_since.elapsed().as_secs_f64();
+        if !r.is_ready() {
+            eprintln!("fly: [{t_s:.1} s] not ready to arm: {}", r.summary());
+        } else if !said_ready {
+            said_ready = true;
+            eprintln!("fly: [{t_s:.1} s] the vehicle is ready to arm");
+        }
+    };
+    let ready_within = Duration::from_secs_f64(args.ready_timeout);
+    // A take-off first waits until the vehicle can arm, however long its GPS and EKF take
+    // (home, which the moves are planned in, comes with them).
+    if args.takeoff.is_some() {
+        match session.wait_ready_to_arm(ready_within, &mut progress) {
+            Ok(()) => {}
+            Err(LinkError::Held { .. }) if interrupt.is_set() => {
+                let mut tally = Tally::default();
+                tally.abort_confirm_ms = held_ms(&interrupt);
+                writeln!(out, "{}", tally.summary())?;
+                return Ok(());
+            }
+            Err(e) => return Err(fail(e)),
+        }
+    }
     let deadline = Instant::now() + CONNECT_TIMEOUT;
     while session.state().position.is_none() || session.state().home.is_none() {
         if Instant::now() > deadline {
-            return Err(CliError::NoSafeResult(
-                "the vehicle reports no position or home".into(),
-            ));
+            let lacking = Readiness::assess(&session.state(), Instant::now());
+            return Err(CliError::NoSafeResult(format!(
+                "the vehicle reports no position or home after {} s ({})",
+                CONNECT_TIMEOUT.as_secs(),
+                lacking.summary()
+            )));
         }
-        std::thread::sleep(Duration::from_millis(20));
+        session.wait_for_news(Duration::from_millis(100));
     }
     // The ENU origin: the field's base station (the simulated Solo's boot origin), or with no
     // field configuration the vehicle's home. Home moves when the vehicle arms, so the frame
@@ -242,7 +283,11 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                 "--takeoff: {h} m is not a take-off height"
             )));
         }
-        match session.take_off(h, Duration::from_secs(60)) {
+        let timeouts = TakeOffTimeouts {
+            ready: ready_within,
+            ..TakeOffTimeouts::default()
+        };
+        match session.take_off(h, timeouts, &mut progress) {
             Ok(()) => eprintln!("fly: took off to {h} m"),
             Err(LinkError::Held { .. }) if interrupt.is_set() => {
                 let mut tally = Tally::default();

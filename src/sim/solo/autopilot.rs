@@ -95,6 +95,8 @@ pub struct Situation<'a> {
     pub body: &'a Body,
     pub desired: &'a Desired,
     pub position_ok: bool,
+    /// Whether home has been set (from the first GPS fix).
+    pub home_known: bool,
     pub params: &'a Params,
     /// The profile's roll/pitch rate limit (for BRAKE's jerk).
     pub max_body_rate_rad_s: f64,
@@ -129,6 +131,23 @@ pub struct Autopilot {
     pub(super) battery: BatteryState,
     pub(super) low_since_s: Option<f64>,
     pub(super) critical_since_s: Option<f64>,
+    /// When the failing pre-arm checks are next reported (ArduCopter: every 30 s).
+    pub(super) next_prearm_report_s: f64,
+}
+
+/// ArduCopter reports failing pre-arm checks this often while disarmed.
+const PREARM_REPORT_EVERY_S: f64 = 30.0;
+
+/// Why arming in GUIDED or LOITER would fail now, in ArduCopter's words ("Arm: ..." when
+/// asked, "PreArm: ..." in the periodic report), if it would.
+pub(super) fn arming_blocked(s: &Situation) -> Option<&'static str> {
+    if !s.home_known {
+        Some("AHRS: waiting for home")
+    } else if !s.position_ok {
+        Some("Need Position Estimate")
+    } else {
+        None
+    }
 }
 
 fn notice(severity: MavSeverity, text: impl Into<String>) -> Notice {
@@ -158,6 +177,7 @@ impl Autopilot {
             battery: BatteryState::Ok,
             low_since_s: None,
             critical_since_s: None,
+            next_prearm_report_s: PREARM_REPORT_EVERY_S,
         }
     }
 
@@ -204,13 +224,14 @@ impl Autopilot {
         self.notices.push(notice(severity, text));
     }
 
-    /// Switch mode as a ground station asks: refused (with a notice) if the mode needs a
-    /// position estimate there is none of. The same mode again changes nothing.
+    /// Switch mode as a ground station asks: refused (with a notice) if the vehicle is armed
+    /// and the mode needs a position estimate there is none of (disarmed, ArduCopter takes any
+    /// mode and leaves it to the arming checks). The same mode again changes nothing.
     pub fn set_mode(&mut self, mode: FlightMode, s: &Situation) -> Result<(), Refusal> {
         if mode == self.mode {
             return Ok(());
         }
-        if mode.requires_position() && !s.position_ok {
+        if self.armed && mode.requires_position() && !s.position_ok {
             self.say(
                 MavSeverity::MAV_SEVERITY_WARNING,
                 format!("Mode change failed: {} requires position", mode.name()),
@@ -245,6 +266,22 @@ impl Autopilot {
         );
     }
 
+    /// While disarmed, what would stop arming, every [`PREARM_REPORT_EVERY_S`].
+    fn report_prearm(&mut self, s: &Situation) {
+        if s.now_s < self.next_prearm_report_s {
+            return;
+        }
+        self.next_prearm_report_s = s.now_s + PREARM_REPORT_EVERY_S;
+        if !self.armed
+            && let Some(reason) = arming_blocked(s)
+        {
+            self.say(
+                MavSeverity::MAV_SEVERITY_CRITICAL,
+                format!("PreArm: {reason}"),
+            );
+        }
+    }
+
     /// MAV_CMD_COMPONENT_ARM_DISARM with param1 = 1.
     pub fn arm(&mut self, forced: bool, s: &Situation) -> Result<(), Refusal> {
         if self.armed {
@@ -254,11 +291,8 @@ impl Autopilot {
             self.say(MavSeverity::MAV_SEVERITY_CRITICAL, "Arm: Mode not armable");
             return Err(Refusal::Failed);
         }
-        if !forced && !s.position_ok {
-            self.say(
-                MavSeverity::MAV_SEVERITY_CRITICAL,
-                "PreArm: Need Position Estimate",
-            );
+        if !forced && let Some(reason) = arming_blocked(s) {
+            self.say(MavSeverity::MAV_SEVERITY_CRITICAL, format!("Arm: {reason}"));
             return Err(Refusal::Failed);
         }
         self.armed = true;
@@ -393,6 +427,7 @@ impl Autopilot {
 
     /// What to do this step.
     pub fn guidance(&mut self, s: &Situation) -> Guidance {
+        self.report_prearm(s);
         let mut limits = self.wpnav_limits(s.params);
         let hold = ControlInput {
             horizontal: Self::hold_horizontal(s),

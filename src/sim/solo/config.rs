@@ -82,6 +82,31 @@ pub struct SoloConfig {
     pub system_id: u8,
     pub component_id: u8,
     pub piksi: Option<SoloPiksiConfig>,
+    /// How it boots: seconds until its GPS has a 3D fix (home is set then) and until its EKF
+    /// has an absolute position (it can arm in GUIDED then). Both 0 by default (ready at
+    /// once); [`BootTimes::ARDUCOPTER_SITL`] is what the real autopilot's SITL measures.
+    pub boot: BootTimes,
+}
+
+/// Seconds from boot to a GPS 3D fix and to an armable position estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BootTimes {
+    pub gps_fix_after_s: f64,
+    pub position_estimate_after_s: f64,
+}
+
+impl BootTimes {
+    /// Ready at once.
+    pub const READY: BootTimes = BootTimes {
+        gps_fix_after_s: 0.0,
+        position_estimate_after_s: 0.0,
+    };
+    /// ArduCopter 4.7 SITL at speed-up 1 (`../shared/sitl`): a 3D fix after ~7 s, the EKF
+    /// using GPS after ~38 s.
+    pub const ARDUCOPTER_SITL: BootTimes = BootTimes {
+        gps_fix_after_s: 7.0,
+        position_estimate_after_s: 38.0,
+    };
 }
 
 impl SoloConfig {
@@ -110,6 +135,7 @@ impl Default for SoloConfig {
             system_id: 1,
             component_id: 1,
             piksi: None,
+            boot: BootTimes::READY,
         }
     }
 }

@@ -90,6 +90,8 @@ impl SimSolo {
             TelemetryKind::EkfStatusReport => self.ekf_status_report(),
             TelemetryKind::GimbalDeviceAttitudeStatus => self.gimbal_device_attitude_status(),
             TelemetryKind::MountStatus => self.mount_status(),
+            // Home is set from the first GPS fix.
+            TelemetryKind::HomePosition if !self.gps_fixed() => return None,
             TelemetryKind::HomePosition => self.home_position(),
             TelemetryKind::AutopilotVersion => self.autopilot_version(),
         })
@@ -127,10 +129,14 @@ impl SimSolo {
     fn sys_status(&self) -> MavMessage {
         let present = sensors();
         let mut health = present;
-        if !self.position_ok {
+        if !self.gps_fixed() {
+            health.remove(MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS);
+        }
+        if !self.estimate_ok() {
+            // As ArduCopter: the pre-arm bit is healthy only while the checks pass.
             health.remove(
-                MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS
-                    | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL,
+                MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_XY_POSITION_CONTROL
+                    | MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK,
             );
         }
         MavMessage::SYS_STATUS(SYS_STATUS_DATA {
@@ -155,7 +161,7 @@ impl SimSolo {
         let (lat, lon, height) = self.world.geodetic(p);
         let v = &self.body.velocity_m_s;
         let ground_speed = Vec3::new(v.x, v.y, 0.0).norm();
-        let fix = self.position_ok;
+        let fix = self.gps_fixed();
         MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
             time_usec: (self.now_s * 1e6) as u64,
             lat: deg_to_e7(lat),
@@ -259,7 +265,7 @@ impl SimSolo {
     }
 
     fn ekf_status_report(&self) -> MavMessage {
-        let (flags, variance) = if self.position_ok {
+        let (flags, variance) = if self.estimate_ok() {
             (
                 EkfStatusFlags::EKF_ATTITUDE
                     | EkfStatusFlags::EKF_VELOCITY_HORIZ

@@ -45,7 +45,9 @@ pub mod vehicle;
 pub mod wind;
 
 pub use autopilot::{FORCE_ARM, FORCE_DISARM};
-pub use config::{DEFAULT_GCS_PORT, DEFAULT_HOME, SoloConfig, SoloPiksiConfig, solo_profile};
+pub use config::{
+    BootTimes, DEFAULT_GCS_PORT, DEFAULT_HOME, SoloConfig, SoloPiksiConfig, solo_profile,
+};
 pub use control::Gains;
 pub use dynamics::Airframe;
 pub use modes::FlightMode;

@@ -593,3 +593,88 @@ fn brake_stops_a_climb_or_a_descent_as_arducopters_vertical_shaping_does() {
         assert!((sim.truth().position_m - hold).norm() < 0.05);
     }
 }
+
+/// What the messages say of a booting vehicle: GPS fix type, whether the pre-arm checks are
+/// healthy, and the STATUSTEXT lines.
+fn boot_reports(replies: &[MavMessage]) -> (Option<u8>, Option<bool>, Vec<String>) {
+    use mavlink::dialects::ardupilotmega::MavSysStatusSensor;
+    let mut fix = None;
+    let mut prearm = None;
+    let mut texts = Vec::new();
+    for m in replies {
+        match m {
+            MavMessage::GPS_RAW_INT(g) => fix = Some(g.fix_type as u8),
+            MavMessage::SYS_STATUS(s) => {
+                prearm = Some(
+                    s.onboard_control_sensors_health
+                        .contains(MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK),
+                )
+            }
+            MavMessage::STATUSTEXT(t) => {
+                let end = t.text.iter().position(|&b| b == 0).unwrap_or(t.text.len());
+                texts.push(String::from_utf8_lossy(&t.text[..end]).into_owned());
+            }
+            _ => {}
+        }
+    }
+    (fix, prearm, texts)
+}
+
+#[test]
+fn booting_as_arducopter_does_arming_waits_for_the_fix_and_the_estimate_and_says_why() {
+    let mut config = SoloConfig::default();
+    config.boot = super::config::BootTimes {
+        gps_fix_after_s: 2.0,
+        position_estimate_after_s: 5.0,
+    };
+    let mut sim = SimSolo::new(config);
+    // GUIDED is taken while disarmed (the arming checks decide), as ArduCopter does.
+    assert_eq!(
+        set_mode(&mut sim, FlightMode::Guided),
+        MavResult::MAV_RESULT_ACCEPTED
+    );
+    let (fix, prearm, _) = boot_reports(&sim.step(1.5));
+    assert_eq!(fix, Some(1), "GPS_FIX_TYPE_NO_FIX");
+    let home = |sim: &SimSolo| sim.message(super::telemetry::TelemetryKind::HomePosition);
+    assert!(home(&sim).is_none(), "no home before the fix");
+    assert_eq!(prearm, Some(false));
+    let replies = sim.handle(&command(
+        MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ));
+    assert_eq!(
+        ack_of(&replies, MavCmd::MAV_CMD_COMPONENT_ARM_DISARM),
+        Some(MavResult::MAV_RESULT_FAILED)
+    );
+    let (_, _, texts) = boot_reports(&[replies, sim.step(0.01)].concat());
+    assert_eq!(texts, vec!["Arm: AHRS: waiting for home"]);
+    // The fix (and home): still no estimate.
+    let (fix, prearm, _) = boot_reports(&sim.step(1.5));
+    assert_eq!(fix, Some(3));
+    assert!(home(&sim).is_some(), "home follows the fix");
+    assert_eq!(prearm, Some(false));
+    let replies = sim.handle(&command(
+        MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    ));
+    let (_, _, texts) = boot_reports(&[replies, sim.step(0.01)].concat());
+    assert_eq!(texts, vec!["Arm: Need Position Estimate"]);
+    // The estimate: the checks pass and it arms.
+    let (_, prearm, _) = boot_reports(&sim.step(2.5));
+    assert_eq!(prearm, Some(true));
+    assert_eq!(arm(&mut sim), MavResult::MAV_RESULT_ACCEPTED);
+}
+
+#[test]
+fn a_vehicle_that_cannot_arm_says_why_every_30_s() {
+    let mut config = SoloConfig::default();
+    config.boot.gps_fix_after_s = 1e9;
+    config.boot.position_estimate_after_s = 1e9;
+    let mut sim = SimSolo::new(config);
+    let (_, _, texts) = boot_reports(&sim.step(65.0));
+    let reports = texts
+        .iter()
+        .filter(|t| *t == "PreArm: AHRS: waiting for home")
+        .count();
+    assert_eq!(reports, 2, "{texts:?}");
+}

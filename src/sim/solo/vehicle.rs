@@ -76,6 +76,7 @@ pub(super) struct Snapshot {
     body: Body,
     desired: Desired,
     position_ok: bool,
+    home_known: bool,
     params: Params,
     max_body_rate_rad_s: f64,
     battery_v: f64,
@@ -89,6 +90,7 @@ impl Snapshot {
             body: &self.body,
             desired: &self.desired,
             position_ok: self.position_ok,
+            home_known: self.home_known,
             params: &self.params,
             max_body_rate_rad_s: self.max_body_rate_rad_s,
             battery_v: self.battery_v,
@@ -185,6 +187,17 @@ impl SimSolo {
         self.position_ok = ok;
     }
 
+    /// Whether the GPS has a 3D fix: once booted far enough (`SoloConfig::boot`), unless failed.
+    pub(super) fn gps_fixed(&self) -> bool {
+        self.position_ok && self.now_s >= self.config.boot.gps_fix_after_s
+    }
+
+    /// Whether the EKF has an absolute position (what GUIDED, LOITER, RTL and arming in them
+    /// need).
+    pub(super) fn estimate_ok(&self) -> bool {
+        self.gps_fixed() && self.now_s >= self.config.boot.position_estimate_after_s
+    }
+
     pub fn truth(&self) -> SoloTruth {
         let (roll_rad, pitch_rad, heading_rad) = self.body.euler_rad();
         SoloTruth {
@@ -207,7 +220,7 @@ impl SimSolo {
             battery_remaining: self.battery.remaining_fraction(),
             battery_v: self.battery.voltage_v(),
             wind_m_s: self.wind.velocity_m_s(),
-            position_ok: self.position_ok,
+            position_ok: self.estimate_ok(),
         }
     }
 
@@ -218,7 +231,8 @@ impl SimSolo {
             now_s: self.now_s,
             body: self.body,
             desired: *self.controller.desired(),
-            position_ok: self.position_ok,
+            position_ok: self.estimate_ok(),
+            home_known: self.gps_fixed(),
             params: self.params.clone(),
             max_body_rate_rad_s: self.config.profile.max_body_rate_rad_s,
             battery_v: self.battery.voltage_v(),
