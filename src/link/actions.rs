@@ -11,6 +11,11 @@ use crate::link::readiness::Readiness;
 use crate::link::session::{LinkError, RETRY_EVERY, Session};
 use crate::link::vehicle::CopterMode;
 
+/// A take-off has ended once the vehicle is this close to its height...
+pub const TAKEOFF_SETTLED_M: f64 = 0.15;
+/// ... and climbs or sinks slower than this.
+pub const TAKEOFF_SETTLED_M_S: f64 = 0.1;
+
 /// How long a take-off waits for the vehicle to become armable, and then for the climb.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TakeOffTimeouts {
@@ -163,9 +168,11 @@ impl Session {
     }
 
     /// Wait until the vehicle can arm (see [`Session::wait_ready_to_arm`], at most
-    /// `timeouts.ready`), then GUIDED, arm, and take off to `height_m` above home; returns when
-    /// the vehicle is within 0.3 m of the height or `timeouts.climb` passes. An abort-and-hold
-    /// at any step ends it there.
+    /// `timeouts.ready`), then GUIDED, arm, and take off to `height_m` above home; returns once
+    /// the vehicle has come to rest at the height (within [`TAKEOFF_SETTLED_M`], climbing or
+    /// sinking slower than [`TAKEOFF_SETTLED_M_S`]: a move planned from a vehicle still
+    /// climbing would start off its plan) or `timeouts.climb` passes. An abort-and-hold at any
+    /// step ends it there.
     pub fn take_off(
         &self,
         height_m: f64,
@@ -219,9 +226,10 @@ impl Session {
             "climbing to the take-off height",
             timeouts.climb,
             || {
-                self.state()
-                    .position
-                    .is_some_and(|p| (p.value.relative_alt_m - height_m).abs() < 0.3)
+                self.state().position.is_some_and(|p| {
+                    (p.value.relative_alt_m - height_m).abs() < TAKEOFF_SETTLED_M
+                        && p.value.velocity_ned_m_s[2].abs() < TAKEOFF_SETTLED_M_S
+                })
             },
         )
     }

@@ -19,6 +19,7 @@ pub mod guards;
 pub mod readiness;
 pub mod session;
 pub mod setpoint;
+pub mod settle;
 pub mod signing;
 pub mod stream;
 pub mod tlog;
@@ -30,6 +31,7 @@ pub use frame::{Frame, LinkStats, MavFramer, encode_v2};
 pub use guards::{FENCE_HORIZON_S, all_of, fence_guard, flight_guards, link_guard, tracker_guard};
 pub use readiness::{Missing, Readiness};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
+pub use settle::{SettleTolerance, Settled, settle};
 pub use stream::{
     AbortHandle, Guard, GuardTick, Stream, StreamProgress, StreamReport, StreamSettings,
     abort_and_hold,

@@ -32,8 +32,8 @@ use crate::files::{default_vehicle_path, load_field_config, load_scene, load_veh
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
 use crate::link::{
-    LinkError, LinkUrl, Readiness, Session, SessionSettings, Stream, StreamSettings,
-    TakeOffTimeouts, abort_and_hold, flight_guards,
+    LinkError, LinkUrl, Readiness, Session, SessionSettings, SettleTolerance, Stream,
+    StreamSettings, TakeOffTimeouts, abort_and_hold, flight_guards, settle,
 };
 use crate::sim::{SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
@@ -98,6 +98,8 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
 const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
+/// The longest wait for the vehicle to come to rest on a shot before the next move.
+const SETTLE_TIMEOUT: Duration = Duration::from_secs(5);
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
     let field = args.config.as_deref().map(load_field_config).transpose()?;
@@ -404,8 +406,32 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         if tally.abort_confirm_ms.is_some() || report.stopped.is_some() {
             break;
         }
-        // Let the vehicle settle on the shot before the next move starts from its pose.
-        std::thread::sleep(Duration::from_millis(500));
+        // Let the vehicle come to rest on the shot before the next move is planned from its
+        // pose (it overshoots a stop and returns slowly).
+        if k + 1 < args.to.len() {
+            let end_m = plan.trajectory.samples.last().map(|s| s.look_from_m);
+            if let Some(end_m) = end_m {
+                let s = settle(
+                    &session,
+                    &world,
+                    &end_m,
+                    SettleTolerance::default(),
+                    SETTLE_TIMEOUT,
+                    || interrupt.is_set(),
+                );
+                if s.settled {
+                    eprintln!(
+                        "fly: settled on the shot in {:.1} s ({:.2} m off)",
+                        s.waited_s, s.off_m
+                    );
+                } else {
+                    eprintln!(
+                        "fly: not settled after {:.1} s: {:.2} m off the shot at {:.2} m/s",
+                        s.waited_s, s.off_m, s.speed_m_s
+                    );
+                }
+            }
+        }
     }
     writeln!(out, "{}", tally.summary())?;
     Ok(())
