@@ -8,7 +8,7 @@
 //! - `udp_latency` (not a criterion benchmark): a `TrackingHub` with a UDP source on 127.0.0.1
 //!   gets hand-built fixed-RTK epochs, one datagram per frame, one epoch every 1.5 ms, each with
 //!   its own time of week; a sample is the time from just before sending the epoch's last frame
-//!   (MSG_BASELINE_NED, which closes the epoch) to the `TrackingEvent::State`'s `at` instant
+//!   (MSG_BASELINE_NED, whose arrival completes the epoch) to the `TrackingEvent::State`'s `at` instant
 //!   (stamped by the tracker thread as it publishes), and to the moment this thread received
 //!   that event from the channel (what a reader sees).
 //!
@@ -25,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use cinepilot::tracking::decode::Framer;
 use cinepilot::tracking::{
-    LinkState, Source, Tracker, TrackerSettings, TrackerSpec, TrackingEvent, TrackingHub,
+    Delivery, LinkState, Source, Tracker, TrackerSettings, TrackerSpec, TrackingEvent, TrackingHub,
 };
 use criterion::{Criterion, Throughput};
 
@@ -164,7 +164,8 @@ fn udp_hub() -> (TrackingHub, u16) {
             settings: TrackerSettings::named("bench"),
             source: Source::parse(&format!("udp://127.0.0.1:{port}")).expect("url"),
         };
-        let hub = TrackingHub::start(vec![spec], None).expect("the hub starts");
+        let hub =
+            TrackingHub::start_with(vec![spec], None, Delivery::Every).expect("the hub starts");
         // The worker binds in `open` and then says Connected; a bind failure says Reconnecting.
         let bound = wait_for(&hub, |e| match e {
             TrackingEvent::Link {

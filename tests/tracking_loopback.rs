@@ -9,8 +9,8 @@ use cinepilot::core::geometry::Vec3;
 use cinepilot::sim::piksi::{LinkImpairment, Motion, MotionScript, NoiseProfile};
 use cinepilot::sim::{FixRequest, PiksiConfig, PiksiEmitter, SimPiksi};
 use cinepilot::tracking::{
-    FixMode, GeodeticOrigin, Source, TrackedState, TrackerSettings, TrackerSpec, TrackingEvent,
-    TrackingHub,
+    Delivery, FixMode, GeodeticOrigin, Source, TrackedState, TrackerSettings, TrackerSpec,
+    TrackingEvent, TrackingHub,
 };
 
 const SENDER: u16 = 777;
@@ -51,7 +51,7 @@ fn walking_pair() -> (TrackingHub, PiksiEmitter, u32) {
         settings,
         source: Source::parse(&format!("udp://127.0.0.1:{port}")).expect("url"),
     };
-    let hub = TrackingHub::start(vec![spec], None).expect("starts");
+    let hub = TrackingHub::start_with(vec![spec], None, Delivery::Every).expect("starts");
     // Give the hub's socket a moment to bind before the first datagram.
     std::thread::sleep(Duration::from_millis(50));
     let target: SocketAddr = format!("127.0.0.1:{port}").parse().expect("addr");

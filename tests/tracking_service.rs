@@ -1,6 +1,9 @@
 //! The tracking service on real loopback sockets: states published from a TCP source, a silent
-//! tracker flagged as soon as its last state is older than 0.5 s, a dropped TCP source
-//! reconnected, the waker called, and a recording replayed at its recorded speed.
+//! tracker flagged as soon as its last state is older than 0.5 s, an incomplete epoch closed
+//! after a short silence, a dropped TCP source reconnected, the waker called, and a recording
+//! replayed at its recorded speed; the bounded event channel (issue 14, point 7): a service
+//! nobody reads keeps at most its bound and counts what it drops, and a slow reader of every
+//! event loses none.
 
 #[path = "support/sbp_epochs.rs"]
 mod sbp_epochs;
@@ -14,7 +17,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use cinepilot::tracking::{
-    FixMode, LinkState, Source, TrackerSettings, TrackerSpec, TrackingEvent, TrackingHub,
+    Delivery, EVENTS_KEPT, FixMode, LinkState, Source, TrackerSettings, TrackerSpec, TrackingEvent,
+    TrackingHub,
 };
 use sbp_epochs::epoch_bytes;
 
@@ -26,7 +30,7 @@ fn tcp_hub(listener: &TcpListener, waker: Option<cinepilot::tracking::Waker>) ->
         settings: TrackerSettings::named("Ana"),
         source: Source::parse(&format!("tcp://127.0.0.1:{port}")).expect("url"),
     };
-    TrackingHub::start(vec![spec], waker).expect("starts")
+    TrackingHub::start_with(vec![spec], waker, Delivery::Every).expect("starts")
 }
 
 /// Accept the hub's next connection, waiting at most `PATIENCE`.
@@ -186,7 +190,7 @@ fn a_refused_connection_is_retried_with_back_off() {
         settings: TrackerSettings::named("drone"),
         source: Source::parse(&format!("tcp://127.0.0.1:{port}")).expect("url"),
     };
-    let hub = TrackingHub::start(vec![spec], None).expect("starts");
+    let hub = TrackingHub::start_with(vec![spec], None, Delivery::Every).expect("starts");
     let mut delays = Vec::new();
     while delays.len() < 3 {
         if let Some(d) = wait_for(&hub, |e| match e {
@@ -217,7 +221,7 @@ fn a_recording_replays_at_its_recorded_speed_or_fast() {
             source: Source::parse(&format!("file://{}{query}", path.display())).expect("url"),
         };
         let started = Instant::now();
-        let hub = TrackingHub::start(vec![spec], None).expect("starts");
+        let hub = TrackingHub::start_with(vec![spec], None, Delivery::Every).expect("starts");
         let mut states = 0;
         let stats = wait_for(&hub, |e| match e {
             TrackingEvent::State { .. } => {
@@ -235,4 +239,108 @@ fn a_recording_replays_at_its_recorded_speed_or_fast() {
             assert!(elapsed_s >= 0.49, "recorded speed took {elapsed_s} s");
         }
     }
+}
+
+#[test]
+fn an_incomplete_epoch_is_published_after_a_short_silence() {
+    let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
+    let hub = tcp_hub(&listener, None);
+    let mut conn = accept(&listener);
+    // An epoch without its MSG_BASELINE_NED, and then nothing: the rest is not coming.
+    let mut messages = sbp_epochs::epoch(500_000, 0);
+    messages.pop();
+    let sent = Instant::now();
+    conn.write_all(&sbp_epochs::frames(&messages))
+        .expect("send");
+    let first = wait_for(&hub, |e| match e {
+        TrackingEvent::State { state, at } => Some(Ok((state.t_s, *at))),
+        TrackingEvent::Silent { .. } => Some(Err(())),
+        _ => None,
+    });
+    let (t_s, at) = first.expect("the state comes before the tracker counts as silent");
+    assert!((t_s - 500.0).abs() < 1e-9);
+    // 50 ms of silence, read in 20 ms polls; generous for a loaded machine.
+    let after_s = at.duration_since(sent).as_secs_f64();
+    assert!(after_s < 0.4, "published {after_s} s after the epoch");
+}
+
+/// A recording of `epochs` epochs whose fix alternates between fixed RTK and single point, so
+/// that every epoch after the first changes the fix.
+fn alternating_recording(dir: &temp_dir::TempDir, epochs: u32) -> std::path::PathBuf {
+    let bytes: Vec<u8> = (0..epochs)
+        .flat_map(|k| {
+            let mode = if k % 2 == 0 { 4 } else { 1 };
+            sbp_epochs::frames(&sbp_epochs::epoch_in_mode(600_000 + 100 * k, 0, mode))
+        })
+        .collect();
+    let path = dir.0.join("alternating.sbp");
+    std::fs::write(&path, bytes).expect("write");
+    path
+}
+
+fn file_spec(path: &std::path::Path) -> TrackerSpec {
+    TrackerSpec {
+        settings: TrackerSettings::named("Ana"),
+        source: Source::parse(&format!("file://{}?fast", path.display())).expect("url"),
+    }
+}
+
+#[test]
+fn a_service_nobody_reads_keeps_at_most_its_bound_and_counts_the_rest() {
+    let dir = temp_dir::TempDir::new("tracking_service", "unread");
+    let epochs = 2_000;
+    let path = alternating_recording(&dir, epochs);
+    let hub = TrackingHub::start(vec![file_spec(&path)], None).expect("starts");
+    let until = Instant::now() + PATIENCE;
+    while hub.snapshot(0).link != LinkState::Ended {
+        assert!(Instant::now() < until, "the replay did not end");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // Connecting, Connected, a fix change per epoch after the first, Ended (link), Ended.
+    let sent = u64::from(epochs - 1) + 4;
+    assert_eq!(hub.events().len(), EVENTS_KEPT);
+    assert!(
+        hub.events_dropped() + EVENTS_KEPT as u64 >= sent,
+        "{} dropped",
+        hub.events_dropped()
+    );
+    // Only changes are kept: the states are in the snapshot.
+    let kept: Vec<TrackingEvent> = hub.events().try_iter().collect();
+    assert!(
+        kept.iter()
+            .all(|e| !matches!(e, TrackingEvent::State { .. }))
+    );
+    let changes = kept
+        .iter()
+        .filter(|e| matches!(e, TrackingEvent::FixChanged { .. }))
+        .count();
+    assert!(changes >= EVENTS_KEPT - 8, "{changes} fix changes kept");
+    let state = hub.snapshot(0).state.clone().expect("the last state");
+    assert!((state.t_s - (600.0 + 0.1 * f64::from(epochs - 1))).abs() < 1e-9);
+}
+
+#[test]
+fn a_slow_reader_of_every_event_loses_none() {
+    let dir = temp_dir::TempDir::new("tracking_service", "slow");
+    let epochs = 1_000;
+    let path = alternating_recording(&dir, epochs);
+    let hub =
+        TrackingHub::start_with(vec![file_spec(&path)], None, Delivery::Every).expect("starts");
+    let (mut states, mut changes, mut seen) = (0, 0, 0u64);
+    wait_for(&hub, |e| {
+        seen += 1;
+        if seen % 100 == 0 {
+            // Slower than the replay: the channel fills and the tracker waits.
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        match e {
+            TrackingEvent::State { .. } => states += 1,
+            TrackingEvent::FixChanged { .. } => changes += 1,
+            TrackingEvent::Ended { .. } => return Some(()),
+            _ => {}
+        }
+        None
+    });
+    assert_eq!((states, changes), (epochs, epochs - 1));
+    assert_eq!(hub.events_dropped(), 0);
 }

@@ -1,7 +1,13 @@
 //! `cinepilot track`: run the tracking service on one source (`--source URL`) or on a field
 //! configuration (`--config FILE`) and print every filtered state as a JSON line, then a summary
-//! of what the streams held (DESIGN section 7). Link changes, silences and warnings go to
-//! stderr. It ends when every source has ended (files), after `--duration`, or on Ctrl-C.
+//! of what the streams held (DESIGN section 7). Link changes, silences, fix changes and warnings
+//! go to stderr, and so does a stream that held no SBP frame or no position solution (an empty
+//! or all-junk recording). It ends when every source has ended (files), after `--duration`, or
+//! on Ctrl-C.
+//!
+//! It reads the service's events with [`Delivery::Every`]: nothing is dropped, a tracker waits
+//! for this loop when the channel is full, and after a stop the loop drains until every
+//! tracker has ended.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -15,8 +21,8 @@ use serde_json::json;
 use crate::cli::CliError;
 use crate::files::load_field_config;
 use crate::tracking::{
-    LinkState, Pace, Source, StreamStats, TrackedState, TrackerSettings, TrackerSpec,
-    TrackingEvent, TrackingHub,
+    Delivery, Pace, Source, StreamStats, TrackedState, TrackerSettings, TrackerSnapshot,
+    TrackerSpec, TrackingEvent, TrackingHub,
 };
 
 #[derive(Debug, Args)]
@@ -45,6 +51,9 @@ pub struct TrackArgs {
 
 /// How long the event loop waits before looking at the clock and Ctrl-C again.
 const TICK: Duration = Duration::from_millis(50);
+/// After a stop, how long the trackers get to end (each ends within a read poll or a connect
+/// attempt).
+const STOP_PATIENCE: Duration = Duration::from_secs(5);
 
 fn specs(args: &TrackArgs) -> Result<Vec<TrackerSpec>, CliError> {
     let mut specs = match (&args.source, &args.config) {
@@ -64,7 +73,8 @@ fn specs(args: &TrackArgs) -> Result<Vec<TrackerSpec>, CliError> {
             if args.fast {
                 *pace = Pace::Fast;
             }
-            std::fs::File::open(&*path).map_err(|e| {
+            let path = path.clone();
+            spec.source.open().map_err(|e| {
                 CliError::BadInput(format!(
                     "{}: cannot read the recording: {e}",
                     path.display()
@@ -117,28 +127,35 @@ fn add(total: &mut StreamStats, stats: &StreamStats) {
     }
 }
 
-/// Say on stderr what the director would see as a warning.
-fn report(event: &TrackingEvent) {
+/// Say on stderr what a stream did not hold: no bytes, no SBP frame, or no position solution.
+fn report_empty(snapshot: &TrackerSnapshot) {
+    let (name, source, stats) = (&snapshot.name, &snapshot.source, &snapshot.stats);
+    if snapshot.bytes == 0 {
+        eprintln!("{name}: {source} is empty: no bytes, no SBP frames");
+    } else if stats.frames == 0 {
+        eprintln!(
+            "{name}: {source} held no SBP frame in its {} bytes ({} CRC failures): junk",
+            snapshot.bytes, stats.crc_errors
+        );
+    } else if snapshot.state.is_none() {
+        eprintln!(
+            "{name}: {source}: {} SBP frames but no position solution",
+            stats.frames
+        );
+    }
+}
+
+/// A state to stdout, what a person should read to stderr; whether it was a tracker's end.
+fn print_event(event: TrackingEvent, out: &mut impl Write) -> Result<bool, CliError> {
+    if let Some(line) = event.line() {
+        eprintln!("{line}");
+    }
     match event {
-        TrackingEvent::Link {
-            tracker,
-            link:
-                LinkState::Reconnecting {
-                    attempt,
-                    error,
-                    retry_in_s,
-                },
-        } => eprintln!("{tracker}: {error}; retry {attempt} in {retry_in_s:.1} s"),
-        TrackingEvent::Silent { tracker, age_s } => {
-            eprintln!("{tracker}: silent for {age_s:.2} s")
-        }
-        TrackingEvent::Resumed { tracker } => eprintln!("{tracker}: states resumed"),
-        TrackingEvent::FixChanged { tracker, from, to } => {
-            eprintln!("{tracker}: fix {} -> {}", from.as_str(), to.as_str())
-        }
-        TrackingEvent::Note { tracker, text } => eprintln!("{tracker}: {text}"),
+        TrackingEvent::State { state, .. } => writeln!(out, "{}", state_line(&state))?,
+        TrackingEvent::Ended { .. } => return Ok(true),
         _ => {}
     }
+    Ok(false)
 }
 
 pub fn run(args: &TrackArgs, out: &mut impl Write) -> Result<(), CliError> {
@@ -151,38 +168,38 @@ pub fn run(args: &TrackArgs, out: &mut impl Write) -> Result<(), CliError> {
         // more than once); Ctrl-C then just ends the process as usual.
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
     }
-    let mut hub = TrackingHub::start(specs, None)
+    let mut hub = TrackingHub::start_with(specs, None, Delivery::Every)
         .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?;
     let deadline = args
         .duration
         .map(|d| Instant::now() + Duration::from_secs_f64(d));
-    let mut totals = StreamStats::default();
-    let mut handle = |event: TrackingEvent, out: &mut dyn Write| -> Result<bool, CliError> {
-        report(&event);
-        match event {
-            TrackingEvent::State { state, .. } => writeln!(out, "{}", state_line(&state))?,
-            TrackingEvent::Ended { stats, .. } => {
-                add(&mut totals, &stats);
-                return Ok(true);
-            }
-            _ => {}
-        }
-        Ok(false)
-    };
     let mut ended = 0;
+    let mut stopped_at: Option<Instant> = None;
     while ended < count {
-        if interrupted.load(Ordering::SeqCst) || deadline.is_some_and(|d| Instant::now() >= d) {
+        if stopped_at.is_none()
+            && (interrupted.load(Ordering::SeqCst) || deadline.is_some_and(|d| Instant::now() >= d))
+        {
+            hub.request_stop();
+            stopped_at = Some(Instant::now());
+        }
+        if stopped_at.is_some_and(|at| at.elapsed() > STOP_PATIENCE) {
             break;
         }
         if let Ok(event) = hub.events().recv_timeout(TICK)
-            && handle(event, out)?
+            && print_event(event, out)?
         {
             ended += 1;
         }
     }
     hub.shutdown();
     while let Ok(event) = hub.events().try_recv() {
-        handle(event, out)?;
+        print_event(event, out)?;
+    }
+    // The final counts are in the snapshots once the threads have ended.
+    let mut totals = StreamStats::default();
+    for snapshot in hub.snapshots() {
+        add(&mut totals, &snapshot.stats);
+        report_empty(&snapshot);
     }
     writeln!(out, "{}", summary_line(&totals))?;
     Ok(())

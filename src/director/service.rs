@@ -7,6 +7,9 @@
 //! and sends commands down a channel. Abort-and-hold is not a command: [`Director::abort`] sets
 //! the running stream's abort flag at once and sends BRAKE from a thread of its own, retried
 //! until the vehicle's heartbeat shows it.
+//!
+//! The trackers' events (fix changes, drop-outs, silences) go into the log as they come, from a
+//! thread of their own (`director-tracking`), so they are not held up by a slow action.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -24,7 +27,7 @@ use crate::director::snapshot::{DirectorConfig, FlightState, Snapshot};
 use crate::director::worker::{Worker, hold};
 use crate::files::FieldConfig;
 use crate::link::{AbortHandle, LinkUrl, Session, SessionSettings};
-use crate::tracking::{TrackerSnapshot, TrackingHub};
+use crate::tracking::{TrackerSnapshot, TrackingEvent, TrackingHub};
 
 /// How long BRAKE is retried before the hold is reported as unconfirmed.
 pub(crate) const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
@@ -83,6 +86,18 @@ impl Shared {
             s.warnings.drain(..extra);
         });
         self.log(format!("WARNING: {line}"));
+    }
+
+    /// Log what the trackers report (fix changes, drop-outs, silences); bad news as warnings.
+    pub(crate) fn tracking_event(&self, event: &TrackingEvent) {
+        if let Some(line) = event.line() {
+            let line = format!("tracker {line}");
+            if event.is_warning() {
+                self.warn(line);
+            } else {
+                self.log(line);
+            }
+        }
     }
 
     pub(crate) fn log(&self, line: impl Into<String>) {
@@ -197,6 +212,14 @@ impl Director {
             stream_abort: Mutex::new(None),
             stop: AtomicBool::new(false),
         });
+        let weak = Arc::downgrade(&shared);
+        shared
+            .hub
+            .forward_events("director-tracking", move |event| {
+                if let Some(shared) = weak.upgrade() {
+                    shared.tracking_event(&event);
+                }
+            })?;
         let config_profile = config.profile.clone();
         let (commands, inbox) = unbounded();
         let worker = std::thread::Builder::new().name("director".into()).spawn({

@@ -2,25 +2,28 @@
 //! estimates and publishes, without ever blocking whoever reads the results.
 //!
 //! Publication: the latest [`TrackerSnapshot`] of each tracker sits behind an `ArcSwap` (a
-//! reader takes an `Arc` of it, wait-free), every change is also sent on an unbounded event
-//! channel (the sender never blocks), and an optional waker is called after each publication so
-//! a UI can repaint. Health: a tracker whose last state is older than its stale limit (0.5 s) is
-//! flagged silent within one poll ([`POLL_S`]) of the limit; a fix below RTK float marks its
+//! reader takes an `Arc` of it, wait-free), events go on a bounded channel as the reader's
+//! [`Delivery`] says (module `events`), and an optional waker is called after each publication
+//! so a UI can repaint. Health: a tracker whose last state is older than its stale limit (0.5 s)
+//! is flagged silent within one poll ([`POLL_S`]) of the limit; a fix below RTK float marks its
 //! states stale. A socket that drops or cannot connect is retried with exponential back-off
-//! (0.1 s doubling to 2 s), and every attempt is published.
+//! (0.1 s doubling to 2 s), and every attempt is published. An epoch still open when a live
+//! source has sent nothing for [`EPOCH_SILENCE_S`], or when its connection drops, is closed
+//! then: the rest of it is not coming (module `epoch`).
 
 use std::collections::BTreeMap;
 use std::io::Read;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use arc_swap::ArcSwap;
-use crossbeam_channel::{Receiver, Sender};
+use crossbeam_channel::Receiver;
 use sbp::Sbp;
 
 use crate::tracking::decode::{Framer, StreamStats, type_name};
+use crate::tracking::events::{Delivery, EVENTS_KEPT, EventSender, TrackingEvent};
 use crate::tracking::fix::FixMode;
 use crate::tracking::source::{POLL_S, Pace, Source, is_timeout};
 use crate::tracking::tracker::{TrackedState, Tracker, TrackerSettings};
@@ -30,6 +33,9 @@ const BACKOFF_MIN_S: f64 = 0.1;
 const BACKOFF_MAX_S: f64 = 2.0;
 /// Rates are measured over windows of this length, seconds.
 const RATE_WINDOW_S: f64 = 1.0;
+/// A live source silent this long has sent the whole of its open epoch, seconds: a receiver
+/// sends an epoch's messages back to back, within a few milliseconds.
+pub const EPOCH_SILENCE_S: f64 = 0.05;
 
 /// Called after every publication (e.g. `egui::Context::request_repaint`).
 pub type Waker = Arc<dyn Fn() + Send + Sync>;
@@ -112,54 +118,30 @@ impl TrackerSnapshot {
     }
 }
 
-/// Everything the service publishes, in order, per tracker.
-#[derive(Clone, Debug)]
-pub enum TrackingEvent {
-    State {
-        state: TrackedState,
-        at: Instant,
-    },
-    Link {
-        tracker: String,
-        link: LinkState,
-    },
-    /// The latest state grew older than the stale limit.
-    Silent {
-        tracker: String,
-        age_s: f64,
-    },
-    /// States arrive again after a silence.
-    Resumed {
-        tracker: String,
-    },
-    FixChanged {
-        tracker: String,
-        from: FixMode,
-        to: FixMode,
-    },
-    Note {
-        tracker: String,
-        text: String,
-    },
-    /// The thread has finished (a file's end, or a stop); the stream's final counts.
-    Ended {
-        tracker: String,
-        stats: StreamStats,
-    },
-}
-
 /// The running service.
 pub struct TrackingHub {
     snapshots: Vec<Arc<ArcSwap<TrackerSnapshot>>>,
     events: Receiver<TrackingEvent>,
+    dropped: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
     threads: Vec<JoinHandle<()>>,
 }
 
 impl TrackingHub {
-    /// Start one thread per tracker.
+    /// Start one thread per tracker, delivering [`Delivery::Changes`]: for a reader that needs
+    /// the trackers' changes but reads the states from the snapshots (the console, `fly`).
     pub fn start(specs: Vec<TrackerSpec>, waker: Option<Waker>) -> std::io::Result<Self> {
-        let (sender, events) = crossbeam_channel::unbounded();
+        Self::start_with(specs, waker, Delivery::Changes)
+    }
+
+    /// Start one thread per tracker, delivering events as `delivery` says.
+    pub fn start_with(
+        specs: Vec<TrackerSpec>,
+        waker: Option<Waker>,
+        delivery: Delivery,
+    ) -> std::io::Result<Self> {
+        let (sender, events) = crossbeam_channel::bounded(EVENTS_KEPT);
+        let dropped = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
         let mut snapshots = Vec::new();
         let mut threads = Vec::new();
@@ -171,8 +153,13 @@ impl TrackingHub {
                 tracker: Tracker::new(spec.settings.clone()),
                 spec,
                 slot,
-                events: sender.clone(),
-                waker: waker.clone(),
+                events: EventSender::new(
+                    sender.clone(),
+                    delivery,
+                    dropped.clone(),
+                    stop.clone(),
+                    waker.clone(),
+                ),
                 stop: stop.clone(),
                 window: RateWindow::default(),
                 last_fix: None,
@@ -187,6 +174,7 @@ impl TrackingHub {
         Ok(Self {
             snapshots,
             events,
+            dropped,
             stop,
             threads,
         })
@@ -212,6 +200,31 @@ impl TrackingHub {
     /// The event stream (drain with `try_iter` in a UI, or block on `recv` in a command).
     pub fn events(&self) -> &Receiver<TrackingEvent> {
         &self.events
+    }
+
+    /// Events dropped because the channel was full (see [`Delivery`]).
+    pub fn events_dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+
+    /// Hand every event to `f`, in order, on a thread of its own named `name`, until every
+    /// tracker has ended: for a reader that only logs them. Nobody else should read the events
+    /// then (each goes to one reader).
+    pub fn forward_events(
+        &self,
+        name: &str,
+        mut f: impl FnMut(TrackingEvent) + Send + 'static,
+    ) -> std::io::Result<JoinHandle<()>> {
+        let events = self.events.clone();
+        std::thread::Builder::new()
+            .name(name.to_string())
+            .spawn(move || events.iter().for_each(&mut f))
+    }
+
+    /// Ask every thread to stop, without waiting: a reader of [`Delivery::Every`] goes on
+    /// draining until each tracker's `Ended`, then calls [`TrackingHub::shutdown`].
+    pub fn request_stop(&self) {
+        self.stop.store(true, Ordering::SeqCst);
     }
 
     /// Stop every thread and wait for them; their last events stay in the channel.
@@ -242,8 +255,7 @@ struct Worker {
     tracker: Tracker,
     snapshot: TrackerSnapshot,
     slot: Arc<ArcSwap<TrackerSnapshot>>,
-    events: Sender<TrackingEvent>,
-    waker: Option<Waker>,
+    events: EventSender,
     stop: Arc<AtomicBool>,
     window: RateWindow,
     last_fix: Option<FixMode>,
@@ -268,6 +280,8 @@ impl Worker {
                     if !self.spec.source.reconnects() || self.stopped() {
                         break;
                     }
+                    // The rest of the open epoch went with the connection.
+                    self.close_epoch();
                     attempt += 1;
                     self.wait_to_retry(attempt, error);
                 }
@@ -283,9 +297,7 @@ impl Worker {
         }
         framer.finish();
         self.drain(&mut framer);
-        if let Some(state) = self.tracker.finish() {
-            self.publish_state(state);
-        }
+        self.close_epoch();
         self.snapshot.stats = framer.stats.clone();
         self.snapshot.bytes = framer.bytes;
         self.set_link(LinkState::Ended);
@@ -309,6 +321,7 @@ impl Worker {
             _ => None,
         };
         let mut buffer = vec![0u8; 65_536];
+        let mut last_bytes_at = Instant::now();
         loop {
             if self.stopped() {
                 return "stopped".into();
@@ -316,6 +329,7 @@ impl Worker {
             match reader.read(&mut buffer) {
                 Ok(0) => return "the connection closed".into(),
                 Ok(n) => {
+                    last_bytes_at = Instant::now();
                     framer.push(&buffer[..n]);
                     while let Some(msg) = framer.next_message() {
                         if let Some(pacer) = pacer.as_mut() {
@@ -326,10 +340,23 @@ impl Worker {
                     self.snapshot.stats = framer.stats.clone();
                     self.snapshot.bytes = framer.bytes;
                 }
-                Err(e) if is_timeout(&e) => {}
+                Err(e) if is_timeout(&e) => {
+                    if self.tracker.has_open_epoch()
+                        && last_bytes_at.elapsed().as_secs_f64() >= EPOCH_SILENCE_S
+                    {
+                        self.close_epoch();
+                    }
+                }
                 Err(e) => return e.to_string(),
             }
             self.watch_health();
+        }
+    }
+
+    /// Close the tracker's open epoch (the rest of it is not coming) and publish its state.
+    fn close_epoch(&mut self) {
+        if let Some(state) = self.tracker.finish() {
+            self.publish_state(state);
         }
     }
 
@@ -441,11 +468,7 @@ impl Worker {
     }
 
     fn send(&self, event: TrackingEvent) {
-        // A reader that has gone away is not the tracker's problem.
-        let _ = self.events.send(event);
-        if let Some(waker) = &self.waker {
-            waker();
-        }
+        self.events.send(event);
     }
 }
 

@@ -125,7 +125,8 @@ impl Source {
         !matches!(self, Source::File { .. })
     }
 
-    /// Open the source. Reads block at most [`POLL_S`] (files do not block).
+    /// Open the source. Reads block at most [`POLL_S`] (files do not block). A file source that
+    /// is a directory is an error.
     pub fn open(&self) -> io::Result<Box<dyn Read + Send>> {
         let poll = Some(Duration::from_secs_f64(POLL_S));
         match self {
@@ -158,7 +159,16 @@ impl Source {
                     .map_err(io::Error::other)?;
                 Ok(Box::new(port))
             }
-            Source::File { path, .. } => Ok(Box::new(std::fs::File::open(path)?)),
+            Source::File { path, .. } => {
+                // A directory opens, and then every read fails: say so now instead.
+                if path.is_dir() {
+                    return Err(io::Error::new(
+                        io::ErrorKind::InvalidInput,
+                        "it is a directory, not an SBP recording",
+                    ));
+                }
+                Ok(Box::new(std::fs::File::open(path)?))
+            }
         }
     }
 }

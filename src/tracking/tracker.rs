@@ -4,6 +4,12 @@
 //! yields a [`TrackedState`]. No I/O and no clock: messages come in, states go out, and the
 //! stream's own GPS time is the time base.
 //!
+//! Which epochs are published (the module `epoch` says when one is complete): those holding a
+//! position message with its time, whatever its fix (an epoch of MSG_GPS_TIME alone, or of
+//! messages without a solution, publishes nothing), and only later than the last one published,
+//! so states are monotone in time. Until the receiver's sender is known (the first MSG_POS_LLH),
+//! its navigation messages are held, and replayed into that first epoch once it is.
+//!
 //! Position: MSG_BASELINE_NED while its fix is RTK float or fixed, MSG_POS_LLH otherwise. The
 //! baseline is relative to the base station; its ENU position is anchored once, at the first
 //! epoch where both messages hold an RTK fix (`base = llh - baseline`), which handles any
@@ -18,7 +24,7 @@ use sbp::Sbp;
 use crate::core::attitude::{AttitudeFilter, AttitudeGains};
 use crate::core::estimation::KinematicFilter;
 use crate::core::geometry::Vec3;
-use crate::tracking::epoch::{Epoch, EpochAssembler, sender_of};
+use crate::tracking::epoch::{Epoch, EpochAssembler, EpochCounts, is_navigation, sender_of};
 use crate::tracking::fix::{FixMode, GeodeticOrigin, ned_to_enu};
 use crate::tracking::imu::{ImuScale, attitude_of_orient_quat, imu_time_s};
 
@@ -26,6 +32,8 @@ use crate::tracking::imu::{ImuScale, attitude_of_orient_quat, imu_time_s};
 const WEEK_S: f64 = 604_800.0;
 /// Base station anchors further than this from the configured origin are reported, metres.
 const BASE_MISMATCH_M: f64 = 1.0;
+/// Navigation messages held until the receiver's sender is known (one epoch's worth, and more).
+const HELD_BEFORE_LOCK: usize = 8;
 
 /// How one tracker is set up (from the field configuration, or defaults for a bare stream).
 #[derive(Clone, Debug, PartialEq)]
@@ -97,7 +105,10 @@ pub struct TrackedState {
 /// Counts of what the tracker used or dropped.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct TrackerCounts {
+    /// Epochs with a position message (each one a published state once the filter runs).
     pub epochs: u64,
+    /// Epochs no later than the last one published, dropped.
+    pub out_of_order: u64,
     pub position_fixes: u64,
     pub imu_samples: u64,
     /// Messages from another sender than the tracker's.
@@ -111,6 +122,8 @@ pub struct Tracker {
     pub counts: TrackerCounts,
     origin: Option<GeodeticOrigin>,
     sender_id: Option<u16>,
+    /// Navigation messages that came before the sender was known.
+    held: Vec<Sbp>,
     base_enu_m: Option<Vec3>,
     epochs: EpochAssembler,
     filter: Option<KinematicFilter>,
@@ -131,6 +144,7 @@ impl Tracker {
         Self {
             origin: settings.origin,
             sender_id: settings.sender_id,
+            held: Vec::new(),
             counts: TrackerCounts::default(),
             base_enu_m: None,
             epochs: EpochAssembler::default(),
@@ -158,6 +172,16 @@ impl Tracker {
         std::mem::take(&mut self.notes)
     }
 
+    /// What the epoch assembler counted (messages without a solution, late ones).
+    pub fn epoch_counts(&self) -> &EpochCounts {
+        &self.epochs.counts
+    }
+
+    /// Whether an epoch is being gathered (see [`Tracker::finish`]).
+    pub fn has_open_epoch(&self) -> bool {
+        self.epochs.is_open()
+    }
+
     /// Take one message; returns the states of the epochs it completed.
     pub fn ingest(&mut self, msg: &Sbp) -> Vec<TrackedState> {
         let sender = sender_of(msg);
@@ -168,11 +192,33 @@ impl Tracker {
             }
             (None, Some(theirs)) if matches!(msg, Sbp::MsgPosLlh(_)) => {
                 self.sender_id = Some(theirs);
+                // The epoch's messages that came first (its MSG_GPS_TIME, say) belong to it.
+                let held = std::mem::take(&mut self.held);
+                let mut states: Vec<TrackedState> = held
+                    .iter()
+                    .filter(|m| sender_of(m) == Some(theirs))
+                    .flat_map(|m| self.take(m))
+                    .collect();
+                states.extend(self.take(msg));
+                return states;
             }
             // Until the receiver is known, only its position messages are taken.
-            (None, _) => return Vec::new(),
+            (None, _) => {
+                if is_navigation(msg) {
+                    if self.held.len() == HELD_BEFORE_LOCK {
+                        self.held.remove(0);
+                    }
+                    self.held.push(msg.clone());
+                }
+                return Vec::new();
+            }
             _ => {}
         }
+        self.take(msg)
+    }
+
+    /// A message of this tracker's receiver.
+    fn take(&mut self, msg: &Sbp) -> Vec<TrackedState> {
         match msg {
             Sbp::MsgImuAux(aux) => self.imu_scale = ImuScale::of_aux(aux),
             Sbp::MsgImuRaw(raw) => self.imu(raw),
@@ -186,7 +232,8 @@ impl Tracker {
             .collect()
     }
 
-    /// Close the epoch still open at the end of a stream.
+    /// Close the epoch still open: at the end of a stream, or when a live source has been
+    /// silent long enough that the rest of the epoch is not coming.
     pub fn finish(&mut self) -> Option<TrackedState> {
         let epoch = self.epochs.finish()?;
         self.epoch(epoch)
@@ -275,9 +322,17 @@ impl Tracker {
     }
 
     fn epoch(&mut self, epoch: Epoch) -> Option<TrackedState> {
-        self.counts.epochs += 1;
         let t = self.stream_time_s(&epoch);
-        let dt = self.last_epoch_s.map_or(0.0, |last| (t - last).max(0.0));
+        if !epoch.has_position() {
+            // MSG_GPS_TIME alone (its week is kept), or messages without a solution.
+            return None;
+        }
+        if self.last_epoch_s.is_some_and(|last| t <= last) {
+            self.counts.out_of_order += 1;
+            return None;
+        }
+        self.counts.epochs += 1;
+        let dt = self.last_epoch_s.map_or(0.0, |last| t - last);
         self.last_epoch_s = Some(t);
         let fix = self.position_fix(&epoch);
         let mode = fix.as_ref().map_or(FixMode::Invalid, |f| f.2);

@@ -107,6 +107,13 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         .as_deref()
         .map_or_else(Vec::new, |h| subjects::tracked_roles(&scene, h));
     if let Some(hub) = &hub {
+        // The trackers' fix changes, drop-outs and silences, as they come.
+        hub.forward_events("fly-tracking", |event| {
+            if let Some(line) = event.line() {
+                eprintln!("fly: tracker {line}");
+            }
+        })
+        .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?;
         eprintln!("fly: waiting for the trackers of {}", roles.join(", "));
         subjects::wait_for_trackers(hub, &roles, CONNECT_TIMEOUT)
             .map_err(CliError::NoSafeResult)?;

@@ -6,8 +6,9 @@
 //! configuration and the same calls give the same messages, byte for byte.
 //!
 //! Schedule, on a 100 Hz tick (as the real recordings): MSG_IMU_RAW every tick; every 10th tick
-//! (10 Hz) the navigation epoch MSG_GPS_TIME, MSG_POS_LLH, MSG_VEL_NED, MSG_BASELINE_NED; every
-//! 100th tick (1 Hz) MSG_IMU_AUX and MSG_HEARTBEAT. Within a tick, in that order.
+//! (10 Hz) the navigation epoch MSG_GPS_TIME, MSG_POS_LLH, MSG_VEL_NED, MSG_BASELINE_NED (in the
+//! configured firmware's order and shape); every 100th tick (1 Hz) MSG_IMU_AUX and
+//! MSG_HEARTBEAT. Within a tick, in that order.
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
@@ -16,7 +17,7 @@ use sbp::Sbp;
 
 use super::SimError;
 use super::imu::{ImuConfig, SimImu};
-use super::messages::{self, EpochSolution, WEEK_MS};
+use super::messages::{self, EpochSolution, EpochStyle, WEEK_MS};
 use super::motion::{Motion, MotionTarget, PoseSample, Trajectory};
 use super::noise::{ErrorProcess, NoiseProfile};
 use super::truth::{Truth, truth_of};
@@ -63,6 +64,8 @@ pub struct PiksiConfig {
     /// GPS week and time of week (ms) at t = 0.
     pub gps_week: u16,
     pub start_tow_ms: u32,
+    /// How the firmware sends an epoch (a Piksi Multi's by default).
+    pub epoch_style: EpochStyle,
 }
 
 impl PiksiConfig {
@@ -85,6 +88,7 @@ impl PiksiConfig {
             seed,
             gps_week: 2259,
             start_tow_ms: 178_220_400,
+            epoch_style: EpochStyle::PIKSI_MULTI,
         }
     }
 }
@@ -247,7 +251,8 @@ impl SimPiksi {
         out.push((t_s, messages::imu_raw(sender, tow_ms as f64, &reading)));
         if tick.is_multiple_of(TICKS_PER_EPOCH) {
             let solution = self.epoch(tick, t_s, &truth, week, tow_ms);
-            out.extend(messages::epoch_messages(&solution).map(|m| (t_s, m)));
+            let style = self.config.epoch_style;
+            out.extend(messages::epoch_messages(&solution, &style).map(|m| (t_s, m)));
         }
         if tick.is_multiple_of(TICKS_PER_SECOND) {
             out.push((t_s, messages::imu_aux(sender, self.config.imu.imu_conf())));

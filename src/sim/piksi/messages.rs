@@ -4,7 +4,9 @@
 //! Owns the field encodings: fix-mode flags (POS_LLH 1 SPP, 3 float, 4 fixed, 0 none; BASELINE_NED
 //! 3/4, else 0 with zeros), millimetre and mm/s integers, one-sigma accuracies in mm, GNSS time
 //! of week for MSG_IMU_RAW (time-status bits 30-31 = 0, milliseconds plus 1/256 ms), and the
-//! heartbeat and IMU_AUX constants of the real recordings.
+//! heartbeat and IMU_AUX constants of the real recordings; and how a firmware shapes an epoch
+//! ([`EpochStyle`]: the order of its messages, and whether one without a solution carries its
+//! time of week or 0, as firmware 1.1.x does).
 
 use sbp::Sbp;
 use sbp::messages::imu::{MsgImuAux, MsgImuRaw};
@@ -31,6 +33,50 @@ const VEL_MEASURED_DOPPLER: u8 = 1;
 /// MSG_GPS_TIME time source: 1 GNSS solution, 2 propagated (no fix now, but had one).
 const TIME_FROM_SOLUTION: u8 = 1;
 const TIME_PROPAGATED: u8 = 2;
+
+/// The navigation messages of an epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NavMessage {
+    GpsTime,
+    PosLlh,
+    VelNed,
+    BaselineNed,
+}
+
+/// How a receiver's firmware sends an epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct EpochStyle {
+    /// The order of the four messages within the epoch.
+    pub order: [NavMessage; 4],
+    /// A message without a solution (MSG_BASELINE_NED and MSG_VEL_NED without RTK, MSG_POS_LLH
+    /// without a fix) goes out with `tow = 0` and `flags = 0`, as firmware 1.1.x sends them.
+    pub unsolved_at_tow_zero: bool,
+}
+
+impl EpochStyle {
+    /// A Piksi Multi (and the recordings): GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, each with
+    /// the epoch's time of week.
+    pub const PIKSI_MULTI: EpochStyle = EpochStyle {
+        order: [
+            NavMessage::GpsTime,
+            NavMessage::PosLlh,
+            NavMessage::VelNed,
+            NavMessage::BaselineNed,
+        ],
+        unsolved_at_tow_zero: false,
+    };
+    /// Firmware 1.1.x: the same order, and `tow = 0` on every message without a solution.
+    pub const FIRMWARE_1_1: EpochStyle = EpochStyle {
+        unsolved_at_tow_zero: true,
+        ..EpochStyle::PIKSI_MULTI
+    };
+}
+
+impl Default for EpochStyle {
+    fn default() -> Self {
+        EpochStyle::PIKSI_MULTI
+    }
+}
 
 /// What the receiver computed for one navigation epoch.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,8 +119,8 @@ fn accuracy_mm(sigma_m: f64) -> u16 {
     (sigma_m * 1000.0).round().clamp(0.0, f64::from(u16::MAX)) as u16
 }
 
-/// GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, in the order the receiver sends them.
-pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
+/// GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, shaped as `style` says, in its order.
+pub fn epoch_messages(e: &EpochSolution, style: &EpochStyle) -> [Sbp; 4] {
     let sender_id = Some(e.sender_id);
     let fix = e.noise.filter(|_| e.mode != FixMode::Invalid);
     let rtk = matches!(e.mode, FixMode::Fixed | FixMode::Float);
@@ -100,7 +146,7 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         Some(_) => (e.lat_deg, e.lon_deg, e.height_m),
         None => (0.0, 0.0, 0.0),
     };
-    let llh = MsgPosLlh {
+    let mut llh = MsgPosLlh {
         sender_id,
         tow: e.tow_ms,
         lat,
@@ -126,7 +172,7 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         ),
         None => ([0; 3], (0, 0)),
     };
-    let vel = MsgVelNed {
+    let mut vel = MsgVelNed {
         sender_id,
         tow: e.tow_ms,
         n: vel_ned[0],
@@ -142,7 +188,7 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         },
     };
     let b = e.baseline_enu_m;
-    let baseline = if rtk && fix.is_some() {
+    let mut baseline = if rtk && fix.is_some() {
         MsgBaselineNed {
             sender_id,
             tow: e.tow_ms,
@@ -167,7 +213,32 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
             flags: 0,
         }
     };
-    [time.into(), llh.into(), vel.into(), baseline.into()]
+    if style.unsolved_at_tow_zero {
+        // No solution: no time either.
+        if llh.flags == 0 {
+            llh.tow = 0;
+        }
+        if !(rtk && fix.is_some()) {
+            vel = MsgVelNed {
+                tow: 0,
+                n: 0,
+                e: 0,
+                d: 0,
+                h_accuracy: 0,
+                v_accuracy: 0,
+                n_sats: 0,
+                flags: 0,
+                ..vel
+            };
+            baseline.tow = 0;
+        }
+    }
+    style.order.map(|m| match m {
+        NavMessage::GpsTime => time.clone().into(),
+        NavMessage::PosLlh => llh.clone().into(),
+        NavMessage::VelNed => vel.clone().into(),
+        NavMessage::BaselineNed => baseline.clone().into(),
+    })
 }
 
 /// MSG_IMU_RAW at GNSS time of week `tow_ms` (fraction kept in 1/256 ms).

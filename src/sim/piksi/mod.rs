@@ -32,6 +32,7 @@ use std::net::SocketAddr;
 pub use generator::{FixRequest, PiksiConfig, SimPiksi};
 pub use imu::{ImuConfig, ImuNoise};
 pub use link::LinkImpairment;
+pub use messages::{EpochStyle, NavMessage};
 pub use motion::{EYE_HEIGHT_M, Motion, MotionScript, MotionTarget, PoseSample};
 pub use noise::{AxisNoise, CEP95_OVER_SIGMA, ModeNoise, NoiseProfile};
 pub use truth::{GRAVITY_M_S2, Truth};
