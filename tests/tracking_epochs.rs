@@ -3,7 +3,9 @@
 //! firmware 1.1.x sends without a solution (`tow = 0`, `flags = 0`), across fixed, single-point
 //! and no-fix stretches. Each epoch with a position gives one state, in time order, with the
 //! fix the receiver reported (no phantom `invalid` state, no flapping), as soon as its messages
-//! are in; an epoch of MSG_GPS_TIME alone gives none; late messages are dropped.
+//! are in; an epoch of MSG_GPS_TIME alone gives none; late messages are dropped. And the
+//! assembler alone: a type the receiver stops sending is forgotten, one that comes back is
+//! waited for again, and times of week wrap at the end of the week.
 
 #[path = "support/firmware_streams.rs"]
 mod firmware_streams;
@@ -11,6 +13,7 @@ mod firmware_streams;
 mod sbp_epochs;
 
 use cinepilot::sim::piksi::EpochStyle;
+use cinepilot::tracking::epoch::{EpochAssembler, FORGET_AFTER_EPOCHS};
 use cinepilot::tracking::{FixMode, TrackedState, Tracker, TrackerSettings};
 use firmware_streams::{SCHEDULE, every_order, expected, stream, unsolved};
 use sbp::Sbp;
@@ -127,4 +130,62 @@ fn late_and_repeated_messages_are_dropped_and_counted() {
     let times: Vec<u32> = states.iter().map(|(_, s)| tow_ms(s)).collect();
     assert_eq!(times, [200_000, 200_100, 200_200]);
     assert_eq!(tracker.epoch_counts().late, 5);
+}
+
+/// Message `which` (0 GPS_TIME, 1 POS_LLH, 2 VEL_NED, 3 BASELINE_NED) of a fixed epoch at `tow`.
+fn message(tow: u32, which: usize) -> Sbp {
+    sbp_epochs::epoch(tow, 0).swap_remove(which)
+}
+
+/// The closed epochs' times of week.
+fn push_all(a: &mut EpochAssembler, messages: &[Sbp]) -> Vec<u32> {
+    messages
+        .iter()
+        .flat_map(|m| a.push(m))
+        .map(|e| e.tow_ms)
+        .collect()
+}
+
+#[test]
+fn a_type_the_receiver_stops_sending_is_forgotten_and_one_that_returns_is_awaited() {
+    let mut a = EpochAssembler::default();
+    let without_baseline = |tow| [message(tow, 0), message(tow, 1), message(tow, 2)];
+    let forgotten = FORGET_AFTER_EPOCHS as usize;
+    let mut closed_on_own_messages = Vec::new();
+    for k in 1..=forgotten + 3 {
+        let tow = 300_000 + 100 * k as u32;
+        closed_on_own_messages.push(push_all(&mut a, &without_baseline(tow)).contains(&tow));
+    }
+    // The first epochs wait for the next one's first message; once the baseline is forgotten,
+    // each closes on its own last message.
+    assert!(closed_on_own_messages[..forgotten].iter().all(|c| !c));
+    assert!(closed_on_own_messages[forgotten..].iter().all(|c| *c));
+    // A baseline after the velocity again: late once, then waited for.
+    let tow = 300_000 + 100 * (forgotten as u32 + 4);
+    assert_eq!(push_all(&mut a, &without_baseline(tow)), [tow]);
+    assert!(push_all(&mut a, &[message(tow, 3)]).is_empty());
+    assert_eq!(a.counts.late, 1);
+    let next = tow + 100;
+    assert!(push_all(&mut a, &without_baseline(next)).is_empty());
+    assert_eq!(push_all(&mut a, &[message(next, 3)]), [next]);
+}
+
+#[test]
+fn unsolved_messages_start_no_epoch_and_times_wrap_at_the_end_of_the_week() {
+    let mut a = EpochAssembler::default();
+    let mut baseline = sbp_epochs::epoch_in_mode(0, 0, 1).swap_remove(3);
+    if let Sbp::MsgBaselineNed(b) = &mut baseline {
+        assert_eq!((b.tow, b.flags), (0, 0));
+    }
+    assert!(push_all(&mut a, &[baseline.clone()]).is_empty());
+    assert!(!a.is_open());
+    assert_eq!(a.counts.no_solution, 1);
+    // In an open epoch it stands for that epoch's baseline.
+    let tow = 604_799_900;
+    let messages = [message(tow, 0), message(tow, 1), message(tow, 2), baseline];
+    assert_eq!(push_all(&mut a, &messages), [tow]);
+    // 100 ms later, across the end of the GPS week: later, not late.
+    let all = |tow| (0..4).map(|i| message(tow, i)).collect::<Vec<_>>();
+    assert_eq!(push_all(&mut a, &all(0)), [0]);
+    assert_eq!(a.counts.late, 0);
 }

@@ -161,8 +161,10 @@ pub fn epoch_messages(e: &EpochSolution, style: &EpochStyle) -> [Sbp; 4] {
             FixMode::Invalid
         }),
     };
+    // Firmware 1.1.x sends a velocity only with RTK.
+    let vel_fix = fix.filter(|_| rtk || !style.unsolved_at_tow_zero);
     let v = e.velocity_enu_m_s;
-    let (vel_ned, vel_accuracy) = match fix {
+    let (vel_ned, vel_accuracy) = match vel_fix {
         Some(_) => (
             [mm(v.y), mm(v.x), mm(-v.z)],
             (
@@ -180,8 +182,8 @@ pub fn epoch_messages(e: &EpochSolution, style: &EpochStyle) -> [Sbp; 4] {
         d: vel_ned[2],
         h_accuracy: vel_accuracy.0,
         v_accuracy: vel_accuracy.1,
-        n_sats,
-        flags: if fix.is_some() {
+        n_sats: if vel_fix.is_some() { n_sats } else { 0 },
+        flags: if vel_fix.is_some() {
             VEL_MEASURED_DOPPLER
         } else {
             0
@@ -218,18 +220,10 @@ pub fn epoch_messages(e: &EpochSolution, style: &EpochStyle) -> [Sbp; 4] {
         if llh.flags == 0 {
             llh.tow = 0;
         }
-        if !(rtk && fix.is_some()) {
-            vel = MsgVelNed {
-                tow: 0,
-                n: 0,
-                e: 0,
-                d: 0,
-                h_accuracy: 0,
-                v_accuracy: 0,
-                n_sats: 0,
-                flags: 0,
-                ..vel
-            };
+        if vel.flags == 0 {
+            vel.tow = 0;
+        }
+        if baseline.flags == 0 {
             baseline.tow = 0;
         }
     }
