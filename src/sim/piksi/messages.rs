@@ -4,7 +4,9 @@
 //! Owns the field encodings: fix-mode flags (POS_LLH 1 SPP, 3 float, 4 fixed, 0 none; BASELINE_NED
 //! 3/4, else 0 with zeros), millimetre and mm/s integers, one-sigma accuracies in mm, GNSS time
 //! of week for MSG_IMU_RAW (time-status bits 30-31 = 0, milliseconds plus 1/256 ms), and the
-//! heartbeat and IMU_AUX constants of the real recordings.
+//! heartbeat and IMU_AUX constants of the real recordings; and how a firmware shapes an epoch
+//! ([`EpochStyle`]: the order of its messages, and whether one without a solution carries its
+//! time of week or 0, as firmware 1.1.x does).
 
 use sbp::Sbp;
 use sbp::messages::imu::{MsgImuAux, MsgImuRaw};
@@ -31,6 +33,50 @@ const VEL_MEASURED_DOPPLER: u8 = 1;
 /// MSG_GPS_TIME time source: 1 GNSS solution, 2 propagated (no fix now, but had one).
 const TIME_FROM_SOLUTION: u8 = 1;
 const TIME_PROPAGATED: u8 = 2;
+
+/// The navigation messages of an epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NavMessage {
+    GpsTime,
+    PosLlh,
+    VelNed,
+    BaselineNed,
+}
+
+/// How a receiver's firmware sends an epoch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct EpochStyle {
+    /// The order of the four messages within the epoch.
+    pub order: [NavMessage; 4],
+    /// A message without a solution (MSG_BASELINE_NED and MSG_VEL_NED without RTK, MSG_POS_LLH
+    /// without a fix) goes out with `tow = 0` and `flags = 0`, as firmware 1.1.x sends them.
+    pub unsolved_at_tow_zero: bool,
+}
+
+impl EpochStyle {
+    /// A Piksi Multi (and the recordings): GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, each with
+    /// the epoch's time of week.
+    pub const PIKSI_MULTI: EpochStyle = EpochStyle {
+        order: [
+            NavMessage::GpsTime,
+            NavMessage::PosLlh,
+            NavMessage::VelNed,
+            NavMessage::BaselineNed,
+        ],
+        unsolved_at_tow_zero: false,
+    };
+    /// Firmware 1.1.x: the same order, and `tow = 0` on every message without a solution.
+    pub const FIRMWARE_1_1: EpochStyle = EpochStyle {
+        unsolved_at_tow_zero: true,
+        ..EpochStyle::PIKSI_MULTI
+    };
+}
+
+impl Default for EpochStyle {
+    fn default() -> Self {
+        EpochStyle::PIKSI_MULTI
+    }
+}
 
 /// What the receiver computed for one navigation epoch.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,8 +119,8 @@ fn accuracy_mm(sigma_m: f64) -> u16 {
     (sigma_m * 1000.0).round().clamp(0.0, f64::from(u16::MAX)) as u16
 }
 
-/// GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, in the order the receiver sends them.
-pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
+/// GPS_TIME, POS_LLH, VEL_NED, BASELINE_NED, shaped as `style` says, in its order.
+pub fn epoch_messages(e: &EpochSolution, style: &EpochStyle) -> [Sbp; 4] {
     let sender_id = Some(e.sender_id);
     let fix = e.noise.filter(|_| e.mode != FixMode::Invalid);
     let rtk = matches!(e.mode, FixMode::Fixed | FixMode::Float);
@@ -100,7 +146,7 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         Some(_) => (e.lat_deg, e.lon_deg, e.height_m),
         None => (0.0, 0.0, 0.0),
     };
-    let llh = MsgPosLlh {
+    let mut llh = MsgPosLlh {
         sender_id,
         tow: e.tow_ms,
         lat,
@@ -115,8 +161,10 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
             FixMode::Invalid
         }),
     };
+    // Firmware 1.1.x sends a velocity only with RTK.
+    let vel_fix = fix.filter(|_| rtk || !style.unsolved_at_tow_zero);
     let v = e.velocity_enu_m_s;
-    let (vel_ned, vel_accuracy) = match fix {
+    let (vel_ned, vel_accuracy) = match vel_fix {
         Some(_) => (
             [mm(v.y), mm(v.x), mm(-v.z)],
             (
@@ -126,7 +174,7 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         ),
         None => ([0; 3], (0, 0)),
     };
-    let vel = MsgVelNed {
+    let mut vel = MsgVelNed {
         sender_id,
         tow: e.tow_ms,
         n: vel_ned[0],
@@ -134,15 +182,15 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
         d: vel_ned[2],
         h_accuracy: vel_accuracy.0,
         v_accuracy: vel_accuracy.1,
-        n_sats,
-        flags: if fix.is_some() {
+        n_sats: if vel_fix.is_some() { n_sats } else { 0 },
+        flags: if vel_fix.is_some() {
             VEL_MEASURED_DOPPLER
         } else {
             0
         },
     };
     let b = e.baseline_enu_m;
-    let baseline = if rtk && fix.is_some() {
+    let mut baseline = if rtk && fix.is_some() {
         MsgBaselineNed {
             sender_id,
             tow: e.tow_ms,
@@ -167,7 +215,24 @@ pub fn epoch_messages(e: &EpochSolution) -> [Sbp; 4] {
             flags: 0,
         }
     };
-    [time.into(), llh.into(), vel.into(), baseline.into()]
+    if style.unsolved_at_tow_zero {
+        // No solution: no time either.
+        if llh.flags == 0 {
+            llh.tow = 0;
+        }
+        if vel.flags == 0 {
+            vel.tow = 0;
+        }
+        if baseline.flags == 0 {
+            baseline.tow = 0;
+        }
+    }
+    style.order.map(|m| match m {
+        NavMessage::GpsTime => time.clone().into(),
+        NavMessage::PosLlh => llh.clone().into(),
+        NavMessage::VelNed => vel.clone().into(),
+        NavMessage::BaselineNed => baseline.clone().into(),
+    })
 }
 
 /// MSG_IMU_RAW at GNSS time of week `tow_ms` (fraction kept in 1/256 ms).
