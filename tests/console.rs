@@ -4,7 +4,11 @@
 //! (and previews nothing), take-off waits for its confirmation, Enter flies the preview (the vehicle moves), and
 //! Space during the transition puts the vehicle into BRAKE, where it holds; and a console
 //! started on a field configuration (real SBP from simulated Piksis standing elsewhere than the
-//! scene says) composes around where the trackers are, and names a bad configuration.
+//! scene says) composes around where the trackers are, and names a bad configuration. Also
+//! (issue 14): Play plays a preview at real frame intervals to its end, from where it was
+//! scrubbed to; on the ground at start-up the drone camera shows the subjects from the take-off
+//! height; and a repositioning preview is shorter than the filmed one where the cinematic rates
+//! bind, keeping the vehicle's limits and every sphere.
 
 #[path = "support/standing_piksi.rs"]
 mod standing_piksi;
@@ -13,9 +17,12 @@ mod temp_dir;
 
 use std::time::{Duration, Instant};
 
-use cinepilot::console::ConsoleApp;
+use cinepilot::console::{ConsoleApp, ViewSource};
+use cinepilot::core::flight::{Limit, MovePace, limit_usage};
 use cinepilot::core::geometry::Vec3;
-use cinepilot::director::{Director, DirectorConfig, FlightState};
+use cinepilot::core::projection::Projector;
+use cinepilot::core::transition::blend::BlendSubject;
+use cinepilot::director::{Director, DirectorConfig, FLIGHT_MARGIN_M, FlightState, Preview};
 use cinepilot::files::{default_shots_path, default_vehicle_path, load_scene, load_shot_library};
 use cinepilot::link::CopterMode;
 use egui::Key;
@@ -49,6 +56,39 @@ fn harness(app: ConsoleApp) -> Harness<'static, ConsoleApp> {
     Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))
         .build_ui_state(|ui, app: &mut ConsoleApp| app.show(ui), app)
+}
+
+/// A frame interval at 60 fps or so, seconds: what a display gives the console.
+const FRAME_S: f32 = 0.016;
+
+/// A harness whose every step is one real frame interval ([`FRAME_S`]) later.
+fn harness_at_frame_rate(app: ConsoleApp) -> Harness<'static, ConsoleApp> {
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 720.0))
+        .with_step_dt(FRAME_S)
+        .build_ui_state(|ui, app: &mut ConsoleApp| app.show(ui), app)
+}
+
+/// The current preview, once it is the one labelled `label` (and paced `pace`).
+fn preview_of(
+    harness: &mut Harness<'_, ConsoleApp>,
+    label: &str,
+    pace: MovePace,
+) -> std::sync::Arc<Preview> {
+    step_until(harness, Duration::from_secs(20), label, |app| {
+        app.director()
+            .snapshot()
+            .preview
+            .as_ref()
+            .is_some_and(|p| p.label == label && p.pace == pace)
+    });
+    harness
+        .state()
+        .director()
+        .snapshot()
+        .preview
+        .clone()
+        .expect("a preview")
 }
 
 /// Step the UI (in real time: the director works on its own threads) until `done`.
@@ -302,4 +342,175 @@ fn a_console_on_a_field_configuration_composes_around_the_trackers() {
     step_until(&mut harness, Duration::from_secs(10), "preview", |app| {
         app.director().snapshot().preview.is_some()
     });
+}
+
+#[test]
+fn play_plays_the_preview_at_real_frame_intervals_to_its_end_and_from_a_scrub() {
+    let (app, _dir) = console("play");
+    let mut harness = harness_at_frame_rate(app);
+    ready(&mut harness);
+    harness.get_by_label("1  apex").click();
+    let preview = preview_of(&mut harness, "apex", MovePace::Filmed);
+    let duration_s = preview.plan.trajectory.timing.duration_s;
+    assert!(duration_s > 3.0, "a preview of {duration_s} s");
+    harness.run_steps(3);
+    harness.get_by_label("Play").click();
+    harness.step();
+    let started = harness.state().timeline();
+    assert!(started.playing);
+    // Each frame advances the time by the frame's interval: ten frames, ten intervals.
+    harness.run_steps(10);
+    let t_s = harness.state().timeline().t_s;
+    let expected_s = started.t_s + 10.0 * f64::from(FRAME_S);
+    assert!(
+        (t_s - expected_s).abs() < 1e-4,
+        "after 10 frames of {FRAME_S} s the time is {t_s} s, not {expected_s} s"
+    );
+    // A playing preview is an animation: the console asks to be drawn again at once, so that
+    // each frame's interval is the time that passed.
+    let delay = harness.output().viewport_output[&egui::ViewportId::ROOT].repaint_delay;
+    assert_eq!(delay, Duration::ZERO, "while playing");
+    assert_eq!(
+        harness.state().current_drone_view().map(|v| v.source),
+        Some(ViewSource::Preview)
+    );
+    // It plays on to the end, and stops there.
+    let frames = (duration_s / f64::from(FRAME_S)).ceil() as usize + 10;
+    for _ in 0..frames {
+        if !harness.state().timeline().playing {
+            break;
+        }
+        harness.step();
+    }
+    let end = harness.state().timeline();
+    assert!(!end.playing, "still playing after {frames} frames: {end:?}");
+    assert_eq!(end.t_s, duration_s);
+    harness.step();
+    harness.get_by_label("Play");
+    // Scrubbed to 2.3 s, Play plays on from there.
+    let slider = harness.get_by_role_and_label(egui::accesskit::Role::Slider, "s");
+    slider.set_value_accesskit(2.3);
+    harness.step();
+    let scrubbed = harness.state().timeline();
+    assert!(
+        (scrubbed.t_s - 2.3).abs() < 1e-9 && !scrubbed.playing,
+        "{scrubbed:?}"
+    );
+    harness.get_by_label("Play").click();
+    harness.step();
+    harness.run_steps(10);
+    let t_s = harness.state().timeline().t_s;
+    assert!(
+        t_s > 2.3 + 9.0 * f64::from(FRAME_S) && t_s < 2.3 + 12.0 * f64::from(FRAME_S),
+        "played from the scrub to {t_s} s"
+    );
+}
+
+#[test]
+fn on_the_ground_the_drone_camera_shows_the_subjects_from_the_take_off_height() {
+    let (app, _dir) = console("first-look");
+    let mut harness = harness(app);
+    ready(&mut harness);
+    let snapshot = harness.state().director().snapshot();
+    let live = snapshot.camera.clone().expect("the vehicle's camera");
+    assert!(live.look_from_m.z < 0.5, "on the ground: {live:?}");
+    let view = harness.state().current_drone_view().expect("a view");
+    let height_m = harness.state().settings().takeoff_height_m;
+    assert_eq!(view.source, ViewSource::AfterTakeOff { height_m });
+    assert!((view.camera.look_from_m.z - height_m).abs() < 1e-9);
+    let projector =
+        Projector::new(&view.camera, snapshot.scene.camera.aspect).expect("a camera basis");
+    for subject in &snapshot.scene.subjects {
+        let on_screen = projector.project(&subject.position_m);
+        assert!(
+            on_screen.is_some_and(|s| s.in_frame()),
+            "{} is not in the view from the take-off height: {on_screen:?} (camera {:?})",
+            subject.name,
+            view.camera
+        );
+    }
+    // The vehicle itself faces them: the subjects' midpoint is ahead of it, within the field
+    // of view.
+    let [a, b] = &snapshot.scene.subjects;
+    let to_centre = (a.position_m + b.position_m) / 2.0 - live.look_from_m;
+    let facing = live.look_at_m - live.look_from_m;
+    let bearing = |v: Vec3| v.y.atan2(v.x);
+    let off_rad = (bearing(to_centre) - bearing(facing) + std::f64::consts::PI)
+        .rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    assert!(
+        off_rad.abs() < snapshot.scene.camera.fov_max_rad / 2.0,
+        "the vehicle faces {:.0} deg away from the subjects",
+        off_rad.to_degrees()
+    );
+    // And the view says it is not the live one.
+    harness.get_by_label_contains("take-off height, not live");
+}
+
+#[test]
+fn a_repositioning_preview_is_shorter_where_the_cinematic_rates_bind_and_keeps_the_vehicle_limits_and_every_sphere()
+ {
+    let (app, _dir) = console("reposition");
+    let mut harness = harness(app);
+    ready(&mut harness);
+    // A move from the ground where the footage's pan or tilt rate binds.
+    let shots = harness.state().director().snapshot().shots.clone();
+    let cinematic = [Limit::CinematicYawRate, Limit::CinematicGimbalRate];
+    let mut filmed = None;
+    for (i, shot) in shots.iter().enumerate().filter(|(_, s)| s.pose.is_ok()) {
+        harness.state().director().preview(i);
+        let preview = preview_of(&mut harness, &shot.label, MovePace::Filmed);
+        let binding = preview.plan.trajectory.timing.binding_limit;
+        if binding.is_some_and(|l| cinematic.contains(&l)) {
+            filmed = Some((i, preview));
+            break;
+        }
+    }
+    let (index, filmed) = filmed.expect("a move whose cinematic rates bind");
+    harness.get_by_label("Reposition (not filmed)").click();
+    harness.step();
+    harness.state().director().preview(index);
+    let moved = preview_of(&mut harness, &filmed.label, MovePace::Repositioning);
+    harness.step();
+    harness.get_by_label_contains("repositioning (not filmed)");
+    let (filmed_s, moved_s) = (
+        filmed.plan.trajectory.timing.duration_s,
+        moved.plan.trajectory.timing.duration_s,
+    );
+    assert!(
+        moved_s < 0.9 * filmed_s,
+        "repositioning takes {moved_s:.2} s, filmed {filmed_s:.2} s"
+    );
+    // Every sample keeps every limit of the vehicle (the cinematic ones aside), the link-loss
+    // rule around the true spheres included, and stays outside every sphere.
+    let profile = harness.state().director().profile().clone();
+    let spheres: Vec<BlendSubject> = moved
+        .planning_scene
+        .subjects
+        .iter()
+        .map(|s| BlendSubject {
+            position_m: s.position_m,
+            d_min_m: s.d_min_m - FLIGHT_MARGIN_M,
+        })
+        .collect();
+    for sample in &moved.plan.trajectory.samples {
+        for (limit, usage) in limit_usage(&sample.flight(), &profile, &spheres) {
+            if !cinematic.contains(&limit) {
+                assert!(
+                    usage <= 1.0 + 1e-9,
+                    "{limit} used {usage:.3} at {:.2} s",
+                    sample.t_s
+                );
+            }
+        }
+        for sphere in &spheres {
+            let gap_m = (sample.look_from_m - sphere.position_m).norm() - sphere.d_min_m;
+            assert!(
+                gap_m > 0.0,
+                "{gap_m} m inside a sphere at {:.2} s",
+                sample.t_s
+            );
+        }
+    }
+    assert!(moved.plan.blend.min_clearance_m >= 0.0);
 }

@@ -21,9 +21,10 @@ pub struct ConsoleArgs {
     /// Vehicle profile (default assets/vehicles/solo.toml).
     #[arg(long = "vehicle-profile", value_name = "FILE")]
     pub vehicle_profile: Option<PathBuf>,
-    /// Where the session's .tlog goes.
-    #[arg(long, value_name = "DIR", default_value = "tlogs")]
-    pub tlog_dir: PathBuf,
+    /// Where the session's .tlog goes (default: tlogs in the platform's data directory,
+    /// ~/.local/share/cinepilot/tlogs on Linux).
+    #[arg(long, value_name = "DIR")]
+    pub tlog_dir: Option<PathBuf>,
     /// A field configuration: real trackers (and the base station as the ENU origin). Without
     /// --vehicle the simulated Solo flies among them.
     #[arg(long, value_name = "FILE")]
@@ -58,11 +59,7 @@ pub fn run(args: &ConsoleArgs, library: &ShotLibrary) -> Result<(), CliError> {
                 .clone()
                 .unwrap_or_else(default_vehicle_path),
         )?,
-        tlog_dir: if args.tlog_dir.as_os_str().is_empty() {
-            PathBuf::from("tlogs")
-        } else {
-            args.tlog_dir.clone()
-        },
+        tlog_dir: tlog_dir(args.tlog_dir.as_ref())?,
     };
     if let Some(s) = args.measure_frames
         && !(s.is_finite() && s > 0.0 && s <= 600.0)
@@ -93,4 +90,16 @@ pub fn run(args: &ConsoleArgs, library: &ShotLibrary) -> Result<(), CliError> {
         preview: args.preview.map(|n| usize::from(n) - 1),
     };
     crate::console::run(config, options).map_err(CliError::NoSafeResult)
+}
+
+/// The folder the command line names (`--tlog-dir`), or the default in the platform's data
+/// directory ([`default_tlog_dir`](crate::director::default_tlog_dir)); shared with `fly`.
+pub fn tlog_dir(given: Option<&PathBuf>) -> Result<PathBuf, CliError> {
+    match given {
+        Some(dir) if dir.as_os_str().is_empty() => {
+            Err(CliError::BadInput("--tlog-dir: the folder is empty".into()))
+        }
+        Some(dir) => Ok(dir.clone()),
+        None => crate::director::default_tlog_dir().map_err(CliError::BadInput),
+    }
 }

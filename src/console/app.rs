@@ -5,12 +5,14 @@ use std::time::Duration;
 
 use egui::{Button, CentralPanel, Color32, Frame, Panel, RichText, Ui};
 
+use crate::console::drone_view::{self, DroneView, ViewSource};
 use crate::console::frames::FrameRecorder;
 use crate::console::preview::{self, PreviewPlots, Timeline};
 use crate::console::settings::{ConsoleSettings, Endpoints};
 use crate::console::toasts::Toasts;
 use crate::console::view3d::gpu::Rendering;
 use crate::console::{keys, map, status, view3d};
+use crate::core::flight::MovePace;
 use crate::core::geometry::Vec3;
 use crate::core::timing::TrajectorySample;
 use crate::director::{Director, DirectorConfig, FlightState, Snapshot};
@@ -55,11 +57,16 @@ pub struct ConsoleApp {
     play_next_preview: bool,
     /// How the viewport draws on this machine's adapter (`None`: not known).
     rendering: Option<Rendering>,
+    /// Whether the next previews are repositioning moves, not filmed. Not kept between runs:
+    /// every run starts filming.
+    reposition: bool,
 }
 
 /// How often the console redraws to show the director's latest state.
 const REFRESH: Duration = Duration::from_millis(50);
 const ABORT_RED: Color32 = Color32::from_rgb(200, 40, 30);
+/// A note that what is shown is not live.
+const NOTE: Color32 = Color32::from_rgb(230, 190, 60);
 
 impl ConsoleApp {
     pub fn new(director: Director) -> ConsoleApp {
@@ -78,6 +85,7 @@ impl ConsoleApp {
             autoplay: None,
             play_next_preview: false,
             rendering: None,
+            reposition: false,
         }
     }
 
@@ -124,6 +132,35 @@ impl ConsoleApp {
 
     pub fn director(&self) -> &Director {
         &self.director
+    }
+
+    /// The preview's timeline: where it is, and whether it plays.
+    pub fn timeline(&self) -> Timeline {
+        self.timeline
+    }
+
+    /// What the drone-camera view shows now (`None`: no camera known yet).
+    pub fn current_drone_view(&self) -> Option<DroneView> {
+        let snapshot = self.director.snapshot();
+        let scrubbed = snapshot
+            .preview
+            .as_ref()
+            .and_then(|p| sample_at(&p.plan.trajectory, self.timeline.t_s));
+        self.drone_view(&snapshot, scrubbed.as_ref())
+    }
+
+    fn drone_view(
+        &self,
+        snapshot: &Snapshot,
+        scrubbed: Option<&TrajectorySample>,
+    ) -> Option<DroneView> {
+        drone_view::of(
+            snapshot,
+            scrubbed,
+            &self.timeline,
+            self.settings.takeoff_height_m,
+            self.director.profile().geofence.min_altitude_m,
+        )
     }
 
     /// One frame.
@@ -216,26 +253,37 @@ impl ConsoleApp {
             frames.ui_time(started.elapsed().as_secs_f64());
             frames.frame(ui.ctx());
             ui.ctx().request_repaint();
+        } else if self.timeline.playing {
+            // A playing preview is an animation: drawn at the display's rate, each frame's
+            // `stable_dt` the time since the last one. (Drawn every REFRESH instead, egui would
+            // take each frame for one display interval and play the preview slower.)
+            ui.ctx().request_repaint();
         } else {
             ui.ctx().request_repaint_after(REFRESH);
         }
     }
 
-    /// The 3D viewport: the drone camera's view (the preview's virtual camera while the
-    /// timeline plays or is scrubbed, otherwise the vehicle's), or the orbit camera.
+    /// The 3D viewport: the drone camera's view (see [`drone_view::of`]), or the orbit
+    /// camera.
     fn viewport(&mut self, ui: &mut Ui, snapshot: &Snapshot, scrubbed: Option<&TrajectorySample>) {
+        let view = self.drone_view(snapshot, scrubbed);
         ui.horizontal(|ui| {
             view3d::controls(ui, &mut self.settings.view);
             ui.checkbox(&mut self.settings.show_map, "Map");
+            let drone_mode = self.settings.view.mode != view3d::ViewMode::Orbit;
+            if let Some(ViewSource::AfterTakeOff { height_m }) = view.as_ref().map(|v| v.source)
+                && drone_mode
+            {
+                ui.label(
+                    RichText::new(format!(
+                        "on the ground: the view from the {height_m:.1} m take-off height, not live"
+                    ))
+                    .color(NOTE),
+                );
+            }
         });
-        let flying = matches!(snapshot.flight, FlightState::Flying { .. });
         let virtual_pose = scrubbed.map(TrajectorySample::pose);
-        let follow_preview = !flying && (self.timeline.playing || self.timeline.t_s > 0.0);
-        let camera = if follow_preview {
-            virtual_pose.as_ref().or(snapshot.camera.as_ref())
-        } else {
-            snapshot.camera.as_ref()
-        };
+        let camera = view.as_ref().map(|v| &v.camera);
         let planned: Vec<Vec3> = snapshot.preview.as_ref().map_or_else(Vec::new, |p| {
             p.plan
                 .trajectory
@@ -255,6 +303,14 @@ impl ConsoleApp {
             geofence: Some(&self.director.profile().geofence),
         };
         view3d::show(ui, &input, &mut self.settings.view);
+    }
+
+    fn move_pace(&self) -> MovePace {
+        if self.reposition {
+            MovePace::Repositioning
+        } else {
+            MovePace::Filmed
+        }
     }
 
     fn abort(&mut self) {
@@ -297,7 +353,12 @@ impl ConsoleApp {
         if let Some(preview) = &snapshot.preview {
             let timing = &preview.plan.trajectory.timing;
             ui.label(RichText::new(format!("Preview: {}", preview.label)).strong());
-            ui.label(format!("{:.1} s", timing.duration_s));
+            ui.label(match preview.pace {
+                MovePace::Filmed => format!("filmed: {:.1} s", timing.duration_s),
+                MovePace::Repositioning => {
+                    format!("repositioning (not filmed): {:.1} s", timing.duration_s)
+                }
+            });
             ui.label(format!(
                 "binding: {}",
                 timing.binding_limit.map_or("none", |l| l.as_str())
@@ -317,6 +378,16 @@ impl ConsoleApp {
             .fixed_decimals(2);
         if ui.add(pace).changed() {
             self.director.set_pace(self.settings.pace_factor);
+        }
+        let reposition = ui
+            .checkbox(&mut self.reposition, "Reposition (not filmed)")
+            .on_hover_text(
+                "time the next previews by the vehicle's and gimbal's own turn rates, not the \
+                 cinematic ones: for getting into position; the spheres, the link-loss rule and \
+                 the geofence hold as for any move",
+            );
+        if reposition.changed() {
+            self.director.set_move_pace(self.move_pace());
         }
         ui.separator();
         ui.add(
@@ -391,6 +462,7 @@ impl ConsoleApp {
                 self.director = director;
                 self.connected = self.settings.endpoints.clone();
                 self.director.set_pace(self.settings.pace_factor);
+                self.director.set_move_pace(self.move_pace());
                 self.connect_error = None;
                 self.timeline_of = None;
             }

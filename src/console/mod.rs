@@ -9,11 +9,14 @@
 //!   and flown paths);
 //! - `preview`: the previewed move's timeline (scrub, play, pause) and its plots;
 //! - `status`: the vehicle and tracker status lines;
-//! - `view3d`: the 3D viewport from the drone camera (wgpu), with its overlay;
+//! - `view3d`: the 3D viewport from the drone camera (wgpu), with its overlay; `drone_view`:
+//!   which camera it looks through (the preview's, the vehicle's, or on the ground the vehicle's
+//!   after take-off);
 //! - `settings`: what persists between runs; `toasts`: warnings as toasts; `frames`: the
 //!   console's own frame-rate measurement and screenshot.
 
 pub mod app;
+pub mod drone_view;
 pub mod frames;
 pub mod keys;
 pub mod map;
@@ -24,6 +27,7 @@ pub mod toasts;
 pub mod view3d;
 
 pub use app::ConsoleApp;
+pub use drone_view::{DroneView, ViewSource};
 
 use std::path::{Path, PathBuf};
 

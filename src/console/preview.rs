@@ -131,11 +131,17 @@ pub fn show(ui: &mut Ui, duration_s: f64, plots: &PreviewPlots, timeline: &mut T
             }
             timeline.playing = !timeline.playing;
         }
-        ui.add(
-            egui::Slider::new(&mut timeline.t_s, 0.0..=duration_s.max(1e-3))
-                .text("s")
-                .fixed_decimals(1),
-        );
+        // The slider shows the time to 0.1 s but must not store it so: a slider with a number
+        // of decimals rounds its value every frame, which undid each frame's advance (16-25 ms)
+        // and kept a playing timeline where it was. It edits a copy, written back only when
+        // the director moves it.
+        let mut scrub_s = timeline.t_s;
+        let slider = egui::Slider::new(&mut scrub_s, 0.0..=duration_s.max(1e-3))
+            .text("s")
+            .custom_formatter(|t, _| format!("{t:.1}"));
+        if ui.add(slider).changed() {
+            timeline.t_s = scrub_s;
+        }
     });
     let t = timeline.t_s;
     ui.columns(3, |columns| {

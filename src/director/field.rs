@@ -32,28 +32,51 @@ fn free_port() -> std::io::Result<u16> {
     Ok(UdpSocket::bind("127.0.0.1:0")?.local_addr()?.port())
 }
 
-/// The simulated Solo, booted at `home`, standing on the ground under `start_m`, sending its
+/// Where the simulated Solo stands at boot, and the point it faces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VehicleStart {
+    /// On the ground under this point, ENU metres.
+    pub at_m: Vec3,
+    /// It faces this point (as an operator puts a drone down facing the scene).
+    pub facing_m: Vec3,
+}
+
+impl VehicleStart {
+    /// The compass heading (radians clockwise from north) from where it stands to what it
+    /// faces; north where that is straight up.
+    pub fn heading_rad(&self) -> f64 {
+        let d = self.facing_m - self.at_m;
+        if d.x.hypot(d.y) < 1e-9 {
+            0.0
+        } else {
+            d.x.atan2(d.y)
+        }
+    }
+}
+
+/// The simulated Solo, booted at `home`, standing on the ground at `start`, sending its
 /// telemetry to `gcs` (and, with `onboard`, its Piksi's SBP where that says).
 pub fn simulated_vehicle(
     gcs: SocketAddr,
-    start_m: Vec3,
+    start: VehicleStart,
     home: GeodeticOrigin,
     onboard: Option<SoloPiksiConfig>,
 ) -> std::io::Result<SoloServer> {
     let mut config = SoloConfig::with_gcs(gcs);
     config.home = home;
-    config.start_m = Vec3::new(start_m.x, start_m.y, 0.0);
+    config.start_m = Vec3::new(start.at_m.x, start.at_m.y, 0.0);
+    config.start_heading_rad = start.heading_rad();
     config.piksi = onboard;
     SoloServer::spawn(config).map_err(std::io::Error::other)
 }
 
 impl SimulatedField {
-    /// Start the Solo (sending its telemetry to `gcs`, standing at `vehicle_start_m`) and a
+    /// Start the Solo (sending its telemetry to `gcs`, standing at `vehicle_start`) and a
     /// tracker per subject of `scene`.
     pub fn start(
         scene: &Scene,
         gcs: SocketAddr,
-        vehicle_start_m: Vec3,
+        vehicle_start: VehicleStart,
     ) -> std::io::Result<SimulatedField> {
         let origin = DEFAULT_HOME;
         let drone_port = free_port()?;
@@ -62,7 +85,7 @@ impl SimulatedField {
         drone.sender_id = Some(onboard.sender_id);
         drone.origin = Some(origin);
         drone.lever_arm_m = onboard.lever_arm_m;
-        let vehicle = simulated_vehicle(gcs, vehicle_start_m, origin, Some(onboard))?;
+        let vehicle = simulated_vehicle(gcs, vehicle_start, origin, Some(onboard))?;
         let mut trackers = Vec::new();
         let mut specs = Vec::new();
         for (i, subject) in scene.subjects.iter().enumerate() {

@@ -6,7 +6,8 @@
 //! [`Director`] (`service`, with its `worker` thread and the `snapshot` types it publishes):
 //! composing the shots, planning previews, flying them with their guards and running the
 //! director's explicit actions, publishing a wait-free [`Snapshot`] for the UI; abort-and-hold
-//! never waits for the worker.
+//! never waits for the worker; and where the session's files go by default
+//! ([`default_tlog_dir`]).
 
 pub mod field;
 pub mod pose;
@@ -17,6 +18,8 @@ mod worker;
 
 pub use service::Director;
 pub use snapshot::{DirectorConfig, FlightState, Preview, ShotOption, Snapshot};
+
+use std::path::PathBuf;
 
 use crate::core::flight::VehicleProfile;
 use crate::core::plan::PlanSettings;
@@ -35,4 +38,17 @@ pub fn flight_plan_settings(profile: &VehicleProfile) -> PlanSettings {
         rest_point_allowance_m: FLIGHT_MARGIN_M,
         ..PlanSettings::default()
     }
+}
+
+/// The default folder for the sessions' `.tlog`s: `tlogs` in the platform's data directory for
+/// cinepilot (`$XDG_DATA_HOME/cinepilot`, by default `~/.local/share/cinepilot`, on Linux;
+/// `~/Library/Application Support/cinepilot` on macOS; `%APPDATA%\cinepilot\data` on
+/// Windows), where eframe keeps the console's settings too. An error where the platform gives
+/// no home directory.
+pub fn default_tlog_dir() -> Result<PathBuf, String> {
+    directories::ProjectDirs::from("", "", "cinepilot")
+        .map(|dirs| dirs.data_dir().join("tlogs"))
+        .ok_or_else(|| {
+            "no home directory to keep the tlogs in: give a folder with --tlog-dir DIR".into()
+        })
 }

@@ -16,10 +16,10 @@ use std::time::Duration;
 use arc_swap::ArcSwap;
 use crossbeam_channel::{Sender, unbounded};
 
-use crate::core::flight::VehicleProfile;
+use crate::core::flight::{MovePace, VehicleProfile};
 use crate::core::shots::{ShotRequest, ShotType, compose, session_side};
 use crate::director::FLIGHT_MARGIN_M;
-use crate::director::field::{SimulatedField, simulated_vehicle};
+use crate::director::field::{SimulatedField, VehicleStart, simulated_vehicle};
 use crate::director::snapshot::{DirectorConfig, FlightState, Snapshot};
 use crate::director::worker::{Worker, hold};
 use crate::files::FieldConfig;
@@ -48,6 +48,8 @@ pub(crate) enum Command {
     ReturnToLaunch,
     /// The pace factor for the next previews (at least 1).
     SetPace(f64),
+    /// Whether the next previews are filmed or repositioning moves.
+    SetMovePace(MovePace),
 }
 
 /// What the worker and the abort path share.
@@ -113,17 +115,14 @@ struct SimulatedParts {
 
 impl Director {
     /// Start on the built-in simulated field: the simulated Solo under the scene's first
-    /// composable shot, a simulated Piksi per subject, all on 127.0.0.1.
+    /// composable shot and facing it, a simulated Piksi per subject, all on 127.0.0.1.
     pub fn start_simulated(config: DirectorConfig) -> std::io::Result<Director> {
         let mut settings =
             SessionSettings::new(LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid URL"));
         settings.tlog_dir = Some(config.tlog_dir.clone());
         let session = Arc::new(Session::open(settings)?);
         let gcs = session.local_addr().expect("a UDP link has an address");
-        let start = first_shot_camera(&config).unwrap_or(
-            config.scene.subjects[0].position_m + crate::core::geometry::Vec3::new(0.0, -8.0, 0.0),
-        );
-        let field = SimulatedField::start(&config.scene, gcs, start)?;
+        let field = SimulatedField::start(&config.scene, gcs, vehicle_start(&config))?;
         let hub = Arc::new(TrackingHub::start(field.specs.clone(), None)?);
         let origin = field.origin;
         let mut director = Director::with(config, session, hub, Some(origin))?;
@@ -156,7 +155,7 @@ impl Director {
         };
         let sim = if simulated {
             let gcs = session.local_addr().expect("a UDP link has an address");
-            let start = first_shot_camera(&config).unwrap_or(config.scene.subjects[0].position_m);
+            let start = vehicle_start(&config);
             let home = origin.expect("set for the simulated Solo");
             Some(SimulatedParts {
                 _field: None,
@@ -251,6 +250,12 @@ impl Director {
         }
     }
 
+    /// Time the next previews as filmed moves (the cinematic limits bind) or as repositioning
+    /// (the vehicle's and gimbal's own limits only; safety unchanged).
+    pub fn set_move_pace(&self, pace: MovePace) {
+        let _ = self.commands.send(Command::SetMovePace(pace));
+    }
+
     pub fn land(&self) {
         let _ = self.commands.send(Command::Land);
     }
@@ -285,9 +290,25 @@ impl Drop for Director {
     }
 }
 
-/// Where the first composable shot of the scene as given puts the camera: the simulated Solo
-/// stands under it, as a drone operator would put it down.
-fn first_shot_camera(config: &DirectorConfig) -> Option<crate::core::geometry::Vec3> {
+/// Where the simulated Solo starts: under the camera of the scene's first composable shot,
+/// facing that shot's look-at point, as a drone operator would put it down; where no shot
+/// composes, 8 m south of the first subject, facing the subjects' midpoint.
+fn vehicle_start(config: &DirectorConfig) -> VehicleStart {
+    let [a, b] = &config.scene.subjects;
+    first_shot_camera(config).map_or_else(
+        || VehicleStart {
+            at_m: a.position_m + crate::core::geometry::Vec3::new(0.0, -8.0, 0.0),
+            facing_m: (a.position_m + b.position_m) / 2.0,
+        },
+        |pose| VehicleStart {
+            at_m: pose.look_from_m,
+            facing_m: pose.look_at_m,
+        },
+    )
+}
+
+/// The camera of the first composable shot of the scene as given.
+fn first_shot_camera(config: &DirectorConfig) -> Option<crate::core::model::CameraPose> {
     let mut scene = config.scene.clone();
     for s in &mut scene.subjects {
         s.d_min_m += FLIGHT_MARGIN_M;
@@ -301,6 +322,6 @@ fn first_shot_camera(config: &DirectorConfig) -> Option<crate::core::geometry::V
         };
         compose(&scene, &config.library, &request)
             .ok()
-            .map(|s| s.pose.look_from_m)
+            .map(|s| s.pose)
     })
 }

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::core::flight::VehicleProfile;
+use crate::core::flight::{MovePace, VehicleProfile};
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::Plan;
@@ -43,6 +43,8 @@ pub struct Preview {
     /// The scene it was planned in (tracked subjects, spheres with the flight margin).
     pub planning_scene: Scene,
     pub side: Side,
+    /// How it was timed: as a filmed move, or as repositioning (the vehicle's limits only).
+    pub pace: MovePace,
 }
 
 /// Where the flight is.

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use crossbeam_channel::Receiver;
 
+use crate::core::flight::MovePace;
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::plan_move;
@@ -33,6 +34,8 @@ pub(crate) struct Worker {
     workspace: BlendWorkspace,
     stream: Option<Stream>,
     streaming: Option<String>,
+    /// How the next previews are timed: as filmed moves, or as repositioning.
+    move_pace: MovePace,
 }
 
 impl Worker {
@@ -50,6 +53,7 @@ impl Worker {
             workspace: BlendWorkspace::default(),
             stream: None,
             streaming: None,
+            move_pace: MovePace::Filmed,
         }
     }
 
@@ -218,6 +222,7 @@ impl Worker {
             }),
             Command::Land => self.act("landing", |s| s.land().map(|_| ())),
             Command::SetPace(pace) => self.config.profile.pace_factor = pace,
+            Command::SetMovePace(pace) => self.move_pace = pace,
             Command::ReturnToLaunch => {
                 self.act("return to launch", |s| s.return_to_launch().map(|_| ()))
             }
@@ -274,7 +279,8 @@ impl Worker {
         });
         match result {
             Ok(p) => self.shared.log(format!(
-                "preview {label}: {:.1} s ({})",
+                "preview {label}: {} {:.1} s ({})",
+                p.pace.as_str(),
                 p.plan.trajectory.timing.duration_s,
                 p.plan
                     .trajectory
@@ -294,8 +300,8 @@ impl Worker {
         let mut from = self.camera().ok_or("the vehicle's pose is unknown")?;
         // On the ground, the move starts where take-off will put the camera.
         let floor_m = self.config.profile.geofence.min_altitude_m;
-        if from.look_from_m.z < floor_m {
-            from.look_from_m.z = PREVIEW_TAKEOFF_HEIGHT_M.max(floor_m);
+        if pose::on_the_ground(&from, floor_m) {
+            from.look_from_m = pose::lifted_m(&from, PREVIEW_TAKEOFF_HEIGHT_M, floor_m);
             self.shared.log(format!(
                 "preview {}: from {PREVIEW_TAKEOFF_HEIGHT_M} m above the vehicle; take off first",
                 option.label
@@ -308,7 +314,7 @@ impl Worker {
             &from,
             &to,
             side,
-            &self.config.profile,
+            &self.config.profile.paced(self.move_pace),
             &flight_plan_settings(&self.config.profile),
             &mut self.workspace,
         )
@@ -319,6 +325,7 @@ impl Worker {
             plan,
             planning_scene: planning,
             side,
+            pace: self.move_pace,
         })
     }
 

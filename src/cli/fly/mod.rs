@@ -1,7 +1,8 @@
 //! `cinepilot fly`: connect to a vehicle (or start the simulated Solo), optionally take off,
 //! then for each `--to SHOT` plan from the vehicle's current pose, show the plan, stream it and
-//! report its tracking error; end with the summary line of DESIGN section 7. Ctrl-C is
-//! abort-and-hold. With no field configuration the vehicle's home is the ENU origin and the
+//! report its tracking error; end with the summary line of DESIGN section 7. With
+//! `--reposition` the first move is timed as repositioning (not filmed: the vehicle's own yaw
+//! and gimbal rates instead of the cinematic ones). Ctrl-C is abort-and-hold. With no field configuration the vehicle's home is the ENU origin and the
 //! subjects come from the scene; with one (`--config`), the base station is the origin and each
 //! subject with a tracker is planned around where the tracker says it is.
 //!
@@ -24,6 +25,7 @@ use clap::Args;
 use serde_json::json;
 
 use crate::cli::CliError;
+use crate::core::flight::MovePace;
 use crate::core::geometry::Vec3;
 use crate::core::plan::plan_move;
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
@@ -69,15 +71,32 @@ pub struct FlyArgs {
     /// a tracker there are planned around where their trackers say (and guarded by them).
     #[arg(long, value_name = "FILE", conflicts_with = "base")]
     pub config: Option<PathBuf>,
-    /// Where the session's .tlog goes.
-    #[arg(long, value_name = "DIR", default_value = "tlogs")]
-    pub tlog_dir: PathBuf,
+    /// Where the session's .tlog goes (default: tlogs in the platform's data directory,
+    /// ~/.local/share/cinepilot/tlogs on Linux).
+    #[arg(long, value_name = "DIR")]
+    pub tlog_dir: Option<PathBuf>,
+    /// The first --to is a repositioning move, not filmed: timed by the vehicle's and gimbal's
+    /// own yaw and tilt rates instead of the cinematic ones (every other limit, the spheres and
+    /// the geofence as for any move). For getting into position after take-off.
+    #[arg(long)]
+    pub reposition: bool,
     /// MAVLink 2 signing key (32 bytes or 64 hex digits); outgoing frames are signed.
     #[arg(long, value_name = "FILE")]
     pub signing_key: Option<PathBuf>,
     /// With --signing-key: drop unsigned frames from the vehicle.
     #[arg(long, requires = "signing_key")]
     pub require_signed: bool,
+}
+
+impl FlyArgs {
+    /// How move `k` (0-based, in `--to` order) is timed.
+    pub fn pace_of(&self, k: usize) -> MovePace {
+        if self.reposition && k == 0 {
+            MovePace::Repositioning
+        } else {
+            MovePace::Filmed
+        }
+    }
 }
 
 fn parse_target(s: &str) -> Result<(ShotType, Option<String>), String> {
@@ -166,7 +185,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         None => LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid connection string"),
     };
     let mut settings = SessionSettings::new(url);
-    settings.tlog_dir = Some(args.tlog_dir.clone());
+    settings.tlog_dir = Some(crate::cli::console::tlog_dir(args.tlog_dir.as_ref())?);
     settings.signing = signing;
     let session = Arc::new(
         Session::open(settings)
@@ -276,20 +295,22 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         from.look_at_m = shot.pose.look_at_m;
         // ... but never above the level: the gimbal cannot look up.
         from.look_at_m.z = from.look_at_m.z.min(from.look_from_m.z);
+        let pace = args.pace_of(k);
         let plan = plan_move(
             &planning_scene,
             &from,
             &shot.pose,
             side,
-            &profile,
+            &profile.paced(pace),
             &plan_settings,
             &mut workspace,
         )
         .map_err(|e| CliError::NoSafeResult(format!("to {}: {e}", shot_type.as_str())))?;
         let timing = &plan.trajectory.timing;
         eprintln!(
-            "fly: to {}: {:.1} s ({}), clearance {:.2} m",
+            "fly: to {} ({}): {:.1} s ({}), clearance {:.2} m",
             shot_type.as_str(),
+            pace.as_str(),
             timing.duration_s,
             timing
                 .binding_limit
@@ -350,7 +371,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             out,
             "{}",
             json!({"transition": tally.transitions, "to": shot_type.as_str(),
-                   "duration_s": timing.duration_s,
+                   "pace": pace.as_str(), "duration_s": timing.duration_s,
                    "binding_limit": timing.binding_limit.map(|l| l.as_str()),
                    "sent": report.sent, "planned": report.planned, "stopped": report.stopped,
                    "tracking_rms_m": report.tracking_rms_m, "tracking_max_m": report.tracking_max_m,

@@ -14,5 +14,6 @@ pub mod profile;
 
 pub use flatness::{Effort, FlatOutput, GRAVITY_M_S2, effort};
 pub use profile::{
-    FlightSample, GimbalProtocol, LIMIT_COUNT, Limit, LinkProfile, VehicleProfile, limit_usage,
+    FlightSample, GimbalProtocol, LIMIT_COUNT, Limit, LinkProfile, MovePace, VehicleProfile,
+    limit_usage,
 };

@@ -77,6 +77,27 @@ pub struct CinematicLimits {
     pub max_gimbal_rate_rad_s: f64,
 }
 
+/// Whether a move is filmed, and so which limits time it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MovePace {
+    /// Footage: the cinematic limits bind as well as the vehicle's.
+    #[default]
+    Filmed,
+    /// A move that is not filmed (getting into position, the first move after take-off): the
+    /// camera's pan and tilt may go as fast as the vehicle and the gimbal can turn. Every other
+    /// limit, the link-loss rule and the geofence stay as they are.
+    Repositioning,
+}
+
+impl MovePace {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MovePace::Filmed => "filmed",
+            MovePace::Repositioning => "repositioning",
+        }
+    }
+}
+
 /// How the console sends the gimbal's pitch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum GimbalProtocol {
@@ -469,6 +490,23 @@ impl Field {
     }
 }
 
+impl VehicleProfile {
+    /// The profile that times a move at `pace`: this one for a filmed move; for repositioning,
+    /// this one with its cinematic limits (which exist for the footage) relaxed to the vehicle's
+    /// yaw rate and the gimbal's slew rate. The speeds, tilt, thrust and body rate, the
+    /// physical yaw and gimbal rates, the pace factor, the geofence and the link are unchanged.
+    pub fn paced(&self, pace: MovePace) -> VehicleProfile {
+        let mut profile = self.clone();
+        if pace == MovePace::Repositioning {
+            profile.cinematic = CinematicLimits {
+                max_camera_yaw_rate_rad_s: self.max_yaw_rate_rad_s,
+                max_gimbal_rate_rad_s: self.max_gimbal_rate_rad_s,
+            };
+        }
+        profile
+    }
+}
+
 /// The largest gimbal pitch magnitude that names a direction: straight down or straight up.
 const GIMBAL_PITCH_BOUND_RAD: f64 = std::f64::consts::FRAC_PI_2;
 
@@ -621,6 +659,58 @@ mod tests {
         assert!(high > 1.0 && low < 0.0);
         let (low, high) = band_usage(f64::NAN, lo, 0.0);
         assert!(low.is_infinite() && high.is_infinite());
+    }
+
+    #[test]
+    fn repositioning_relaxes_only_the_cinematic_limits_to_the_physical_ones() {
+        let filmed = VehicleProfile {
+            name: "test".into(),
+            max_horizontal_speed_m_s: 10.0,
+            max_climb_rate_m_s: 2.5,
+            max_descent_rate_m_s: 2.0,
+            max_acceleration_m_s2: 2.5,
+            max_tilt_rad: 20f64.to_radians(),
+            thrust_to_weight_min: 0.5,
+            thrust_to_weight_max: 2.0,
+            max_body_rate_rad_s: 90f64.to_radians(),
+            max_yaw_rate_rad_s: 90f64.to_radians(),
+            gimbal_pitch_min_rad: -90f64.to_radians(),
+            gimbal_pitch_max_rad: 0.0,
+            max_gimbal_rate_rad_s: 80f64.to_radians(),
+            drag_per_s: 0.13,
+            geofence: Geofence {
+                min_altitude_m: 0.5,
+                max_altitude_m: 120.0,
+                max_distance_m: 300.0,
+            },
+            cinematic: CinematicLimits {
+                max_camera_yaw_rate_rad_s: 17f64.to_radians(),
+                max_gimbal_rate_rad_s: 11f64.to_radians(),
+            },
+            pace_factor: 1.25,
+            link: LinkProfile::default(),
+        };
+        filmed.validate().expect("a valid profile");
+        assert_eq!(filmed.paced(MovePace::Filmed), filmed);
+        let moved = filmed.paced(MovePace::Repositioning);
+        assert_eq!(
+            moved.cinematic.max_camera_yaw_rate_rad_s,
+            filmed.max_yaw_rate_rad_s
+        );
+        assert_eq!(
+            moved.cinematic.max_gimbal_rate_rad_s,
+            filmed.max_gimbal_rate_rad_s
+        );
+        assert!(
+            moved.cinematic.max_camera_yaw_rate_rad_s > filmed.cinematic.max_camera_yaw_rate_rad_s
+        );
+        // Everything else is as it was.
+        let restored = VehicleProfile {
+            cinematic: filmed.cinematic.clone(),
+            ..moved.clone()
+        };
+        assert_eq!(restored, filmed);
+        moved.validate().expect("still a valid profile");
     }
 
     #[test]
