@@ -412,7 +412,7 @@ fn on_the_ground_the_drone_camera_shows_the_subjects_from_the_take_off_height() 
     let mut harness = harness(app);
     ready(&mut harness);
     let snapshot = harness.state().director().snapshot();
-    let live = snapshot.camera.clone().expect("the vehicle's camera");
+    let live = snapshot.camera.expect("the vehicle's camera");
     assert!(live.look_from_m.z < 0.5, "on the ground: {live:?}");
     let view = harness.state().current_drone_view().expect("a view");
     let height_m = harness.state().settings().takeoff_height_m;

@@ -54,7 +54,7 @@ pub fn of(
         });
     }
     Some(DroneView {
-        camera: live.clone(),
+        camera: *live,
         source: ViewSource::Vehicle,
     })
 }
