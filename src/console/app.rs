@@ -270,18 +270,18 @@ impl ConsoleApp {
         ui.horizontal(|ui| {
             view3d::controls(ui, &mut self.settings.view);
             ui.checkbox(&mut self.settings.show_map, "Map");
-            let drone_mode = self.settings.view.mode != view3d::ViewMode::Orbit;
-            if let Some(ViewSource::AfterTakeOff { height_m }) = view.as_ref().map(|v| v.source)
-                && drone_mode
-            {
-                ui.label(
-                    RichText::new(format!(
-                        "on the ground: the view from the {height_m:.1} m take-off height, not live"
-                    ))
-                    .color(NOTE),
-                );
-            }
         });
+        let drone_mode = self.settings.view.mode != view3d::ViewMode::Orbit;
+        if let Some(ViewSource::AfterTakeOff { height_m }) = view.as_ref().map(|v| v.source)
+            && drone_mode
+        {
+            ui.label(
+                RichText::new(format!(
+                    "On the ground: the view from the {height_m:.1} m take-off height, not live"
+                ))
+                .color(NOTE),
+            );
+        }
         let virtual_pose = scrubbed.map(TrajectorySample::pose);
         let camera = view.as_ref().map(|v| &v.camera);
         let planned: Vec<Vec3> = snapshot.preview.as_ref().map_or_else(Vec::new, |p| {
