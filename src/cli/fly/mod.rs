@@ -394,3 +394,31 @@ fn held_ms(interrupt: &Interrupt) -> Option<f64> {
         .map_err(|e| eprintln!("fly: BRAKE not confirmed: {e}"))
         .ok()
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+    use crate::cli::{Args, Command};
+
+    fn fly_args(extra: &[&str]) -> FlyArgs {
+        let mut argv = vec!["cinepilot", "fly", "--scene", "s.toml"];
+        argv.extend_from_slice(&["--to", "apex", "--to", "internal:Ana"]);
+        argv.extend_from_slice(extra);
+        match Args::try_parse_from(argv).expect("valid arguments").command {
+            Some(Command::Fly(args)) => args,
+            other => panic!("not fly: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn reposition_times_the_first_move_only_as_repositioning() {
+        let args = fly_args(&["--reposition"]);
+        assert_eq!(args.pace_of(0), MovePace::Repositioning);
+        assert_eq!(args.pace_of(1), MovePace::Filmed);
+        let args = fly_args(&[]);
+        assert_eq!(args.pace_of(0), MovePace::Filmed);
+        assert_eq!(args.tlog_dir, None, "the data directory's tlogs by default");
+    }
+}
