@@ -36,6 +36,7 @@ fn world() -> WorldFrame {
             height_m: 30.0,
         },
         home_m: Vec3::zeros(),
+        ekf_origin_m: None,
     }
 }
 

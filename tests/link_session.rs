@@ -333,6 +333,7 @@ fn abort_and_hold_stops_the_stream_before_brake_and_waits_for_the_heartbeat() {
             height_m: 30.0,
         },
         home_m: cinepilot::core::geometry::Vec3::zeros(),
+        ekf_origin_m: None,
     };
     let stream = Stream::start(
         session.clone(),
@@ -462,6 +463,7 @@ fn a_stream_stops_itself_when_the_vehicle_falls_silent() {
             height_m: 30.0,
         },
         home_m: cinepilot::core::geometry::Vec3::zeros(),
+        ekf_origin_m: None,
     };
     let stream = Stream::start(
         session.clone(),

@@ -119,12 +119,7 @@ impl Worker {
 
     /// The world frame: the base station, with home read again (it moves when the vehicle arms).
     fn world(&self) -> Option<WorldFrame> {
-        let home = self.shared.session.state().home.as_ref()?.value;
-        let origin = self.origin?;
-        Some(WorldFrame {
-            origin,
-            home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
-        })
+        WorldFrame::of_vehicle(Some(self.origin?), &self.shared.session.state())
     }
 
     fn camera(&self) -> Option<CameraPose> {
@@ -336,6 +331,15 @@ impl Worker {
             &mut self.workspace,
         )
         .map_err(|e| e.to_string())?;
+        for y in &plan.yielded {
+            let name = &self.config.scene.subjects[y.subject].name;
+            let line = format!("preview {}: {}", option.label, y.describe(name));
+            if y.inside_true_sphere() {
+                self.shared.warn(line);
+            } else {
+                self.shared.log(line);
+            }
+        }
         Ok(Preview {
             label: option.label.clone(),
             target: option.target,
@@ -368,6 +372,19 @@ impl Worker {
         }
         let gimbal = GimbalCommand::from(self.config.profile.link.gimbal_protocol);
         let session = &self.shared.session;
+        // Setpoints go in the EKF's own frame, the only one in which ArduCopter takes their
+        // acceleration (link::setpoint): ask for its origin the first time.
+        let world = if world.ekf_origin_m.is_none() {
+            if session.request_ekf_origin(Duration::from_secs(1)).is_none() {
+                self.shared.warn(
+                    "fly: the vehicle reports no EKF origin: setpoints in WGS84, without their \
+                     acceleration feed-forward",
+                );
+            }
+            self.world().unwrap_or(world)
+        } else {
+            world
+        };
         // Resuming from a hold is this explicit action: back to GUIDED first.
         if session.state().mode() != Some(crate::link::CopterMode::Guided)
             && let Err(e) =

@@ -88,6 +88,36 @@ impl Session {
         Ok(())
     }
 
+    /// The vehicle's EKF origin (GPS_GLOBAL_ORIGIN), asked for with MAV_CMD_REQUEST_MESSAGE
+    /// until it comes or `timeout` passes (it exists once the GPS has had a fix); `None` where
+    /// the vehicle does not say (older firmware), and setpoints then go in WGS84.
+    pub fn request_ekf_origin(&self, timeout: Duration) -> Option<crate::link::vehicle::Home> {
+        const GPS_GLOBAL_ORIGIN: f32 = 49.0;
+        let until = Instant::now() + timeout;
+        loop {
+            if let Some(origin) = self.state().ekf_origin {
+                return Some(origin.value);
+            }
+            let left = until.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return None;
+            }
+            // Acknowledged before the message itself comes; a refusal (no origin yet, or no
+            // such command) is asked again until the time is up.
+            let _ = self.command(
+                "asking for the EKF origin",
+                MavCmd::MAV_CMD_REQUEST_MESSAGE,
+                [GPS_GLOBAL_ORIGIN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                left.min(Duration::from_millis(500)),
+            );
+            self.wait_for_news(
+                until
+                    .saturating_duration_since(Instant::now())
+                    .min(RETRY_EVERY),
+            );
+        }
+    }
+
     /// Read GUID_TIMEOUT (how long the vehicle carries the last setpoint on when setpoints
     /// stop) and set it to the profile's value, confirmed by PARAM_VALUE. Returns the value
     /// the vehicle had, in seconds; an equal value is not written again.

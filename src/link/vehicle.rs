@@ -2,10 +2,10 @@
 //! arrived (so the UI shows its age and the watchdogs see silence).
 //!
 //! Owns the reading of HEARTBEAT (mode, armed, status), GLOBAL_POSITION_INT, LOCAL_POSITION_NED,
-//! ATTITUDE, SYS_STATUS, BATTERY_STATUS, GPS_RAW_INT, HOME_POSITION, EKF_STATUS_REPORT, gimbal
-//! status (GIMBAL_DEVICE_ATTITUDE_STATUS, MOUNT_STATUS), STATUSTEXT (with its severity),
-//! COMMAND_ACK and PARAM_VALUE.
-//! Pure: the arrival time is an argument.
+//! ATTITUDE, SYS_STATUS, BATTERY_STATUS, GPS_RAW_INT, HOME_POSITION, GPS_GLOBAL_ORIGIN (the EKF
+//! origin), EKF_STATUS_REPORT, gimbal status (GIMBAL_DEVICE_ATTITUDE_STATUS, MOUNT_STATUS),
+//! STATUSTEXT (with its severity), COMMAND_ACK and PARAM_VALUE. Pure: the arrival time is an
+//! argument.
 
 use std::time::Instant;
 
@@ -147,6 +147,9 @@ pub struct VehicleState {
     pub battery: Option<Stamped<Battery>>,
     pub gps: Option<Stamped<Gps>>,
     pub home: Option<Stamped<Home>>,
+    /// The EKF origin (GPS_GLOBAL_ORIGIN): where LOCAL_POSITION_NED and local setpoints are
+    /// measured from.
+    pub ekf_origin: Option<Stamped<Home>>,
     /// EKF_STATUS_REPORT's flags.
     pub ekf_flags: Option<Stamped<u16>>,
     /// SYS_STATUS's sensor bits.
@@ -276,6 +279,16 @@ impl VehicleState {
                         lat_deg: f64::from(h.latitude) * 1e-7,
                         lon_deg: f64::from(h.longitude) * 1e-7,
                         alt_msl_m: f64::from(h.altitude) / 1000.0,
+                    },
+                );
+            }
+            MavMessage::GPS_GLOBAL_ORIGIN(o) => {
+                self.ekf_origin = stamp(
+                    at,
+                    Home {
+                        lat_deg: f64::from(o.latitude) * 1e-7,
+                        lon_deg: f64::from(o.longitude) * 1e-7,
+                        alt_msl_m: f64::from(o.altitude) / 1000.0,
                     },
                 );
             }

@@ -40,17 +40,17 @@ pub fn airborne(session_url: &str, gcs: Option<SocketAddr>) -> (Arc<Session>, So
     session
         .take_off(5.0, TakeOffTimeouts::default(), &mut |_| {})
         .expect("take-off");
+    // Setpoints in the EKF's frame, with their acceleration (as fly and the console send).
+    session
+        .request_ekf_origin(Duration::from_secs(3))
+        .expect("the simulated Solo reports its EKF origin");
     (Arc::new(session), sim)
 }
 
 /// The world frame of the simulated Solo: its boot origin, home where it armed.
 pub fn world(session: &Session) -> WorldFrame {
-    let origin = cinepilot::sim::solo::DEFAULT_HOME;
-    let home = session.state().home.expect("home").value;
-    WorldFrame {
-        origin,
-        home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
-    }
+    WorldFrame::of_vehicle(Some(cinepilot::sim::solo::DEFAULT_HOME), &session.state())
+        .expect("home")
 }
 
 /// East at `speed` for `seconds` from where the vehicle is, eased in over the first second,

@@ -117,6 +117,8 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(15);
 const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long the EKF origin is asked for.
+const EKF_ORIGIN_TIMEOUT: Duration = Duration::from_secs(3);
 /// The longest wait for the vehicle to come to rest on a shot before the next move.
 const SETTLE_TIMEOUT: Duration = Duration::from_secs(5);
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
@@ -275,6 +277,18 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         }
         session.wait_for_news(Duration::from_millis(100));
     }
+    // Setpoints go in the EKF's own frame, the only one in which ArduCopter takes their
+    // acceleration (link::setpoint).
+    match session.request_ekf_origin(EKF_ORIGIN_TIMEOUT) {
+        Some(o) => eprintln!(
+            "fly: EKF origin {:.7} {:.7} {:.1} m: setpoints with acceleration feed-forward",
+            o.lat_deg, o.lon_deg, o.alt_msl_m
+        ),
+        None => eprintln!(
+            "fly: the vehicle reports no EKF origin: setpoints in WGS84 (ArduCopter then \
+             drops their acceleration feed-forward)"
+        ),
+    }
     // The ENU origin: the field's base station (the simulated Solo's boot origin), or with no
     // field configuration the vehicle's home. Home moves when the vehicle arms, so the frame
     // is read again before every move.
@@ -288,23 +302,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         (None, None, Some(_)) => None,
         (None, None, None) => Some(crate::sim::solo::DEFAULT_HOME),
     };
-    let world_now = || {
-        let home = session.state().home.expect("checked").value;
-        match base {
-            Some(origin) => WorldFrame {
-                origin,
-                home_m: origin.enu_m(home.lat_deg, home.lon_deg, home.alt_msl_m),
-            },
-            None => WorldFrame {
-                origin: GeodeticOrigin {
-                    lat_deg: home.lat_deg,
-                    lon_deg: home.lon_deg,
-                    height_m: home.alt_msl_m,
-                },
-                home_m: Vec3::zeros(),
-            },
-        }
-    };
+    let world_now = || WorldFrame::of_vehicle(base, &session.state()).expect("home is known");
     if let Some(h) = args.takeoff {
         if !(h.is_finite() && h > 0.0 && h <= profile.geofence.max_altitude_m) {
             return Err(CliError::BadInput(format!(
@@ -360,6 +358,10 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             &mut workspace,
         )
         .map_err(|e| CliError::NoSafeResult(format!("to {}: {e}", shot_type.as_str())))?;
+        for y in &plan.yielded {
+            let name = &scene.subjects[y.subject].name;
+            eprintln!("fly: to {}: {}", shot_type.as_str(), y.describe(name));
+        }
         let timing = &plan.trajectory.timing;
         eprintln!(
             "fly: to {} ({}): {:.1} s ({}), clearance {:.2} m",

@@ -9,11 +9,11 @@
 use mavlink::dialects::ardupilotmega::{
     ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, BATTERY_STATUS_DATA, COMMAND_ACK_DATA,
     EKF_STATUS_REPORT_DATA, EkfStatusFlags, GIMBAL_DEVICE_ATTITUDE_STATUS_DATA,
-    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, GimbalDeviceErrorFlags, GimbalDeviceFlags,
-    GpsFixType, HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, MOUNT_STATUS_DATA,
-    MavAutopilot, MavBatteryFunction, MavBatteryType, MavCmd, MavMessage, MavModeFlag,
-    MavProtocolCapability, MavResult, MavState, MavSysStatusSensor, MavType, PARAM_VALUE_DATA,
-    STATUSTEXT_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
+    GLOBAL_POSITION_INT_DATA, GPS_GLOBAL_ORIGIN_DATA, GPS_RAW_INT_DATA, GimbalDeviceErrorFlags,
+    GimbalDeviceFlags, GpsFixType, HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA,
+    MOUNT_STATUS_DATA, MavAutopilot, MavBatteryFunction, MavBatteryType, MavCmd, MavMessage,
+    MavModeFlag, MavProtocolCapability, MavResult, MavState, MavSysStatusSensor, MavType,
+    PARAM_VALUE_DATA, STATUSTEXT_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use super::autopilot::Notice;
@@ -92,6 +92,9 @@ impl SimSolo {
             TelemetryKind::MountStatus => self.mount_status(),
             // Home is set from the first GPS fix.
             TelemetryKind::HomePosition if !self.gps_fixed() => return None,
+            // The EKF origin is set with the first fix, where the vehicle booted (home).
+            TelemetryKind::GpsGlobalOrigin if !self.gps_fixed() => return None,
+            TelemetryKind::GpsGlobalOrigin => self.gps_global_origin(),
             TelemetryKind::HomePosition => self.home_position(),
             TelemetryKind::AutopilotVersion => self.autopilot_version(),
         })
@@ -322,6 +325,15 @@ impl SimSolo {
             pointing_c: 0,
             target_system: 0,
             target_component: 0,
+        })
+    }
+
+    fn gps_global_origin(&self) -> MavMessage {
+        let (lat, lon, height) = self.world.geodetic(&Vec3::zeros());
+        MavMessage::GPS_GLOBAL_ORIGIN(GPS_GLOBAL_ORIGIN_DATA {
+            latitude: deg_to_e7(lat),
+            longitude: deg_to_e7(lon),
+            altitude: m_to_mm(height),
         })
     }
 

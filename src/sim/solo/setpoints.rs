@@ -3,7 +3,8 @@
 //!
 //! Owns the type_mask rules and the frames. A group (position, velocity, acceleration) counts
 //! as ignored if any of its three bits is set. The combinations ArduCopter takes: position +
-//! velocity (+ acceleration), velocity (+ acceleration), acceleration alone, position alone;
+//! velocity (+ acceleration, from LOCAL_NED only: GLOBAL_INT drops it), velocity (+
+//! acceleration), acceleration alone, position alone;
 //! any other, or a velocity or acceleration that is NaN or over 1000, stops the vehicle (GUIDED
 //! restarts, holding). FORCE_SET with an acceleration is refused (no force control). Yaw is
 //! a compass heading in radians (relative to the current heading in the BODY frames), the yaw
@@ -59,8 +60,18 @@ fn body_ned_to_enu(v: &Vec3, heading_rad: f64) -> Vec3 {
     ned_to_enu(&Vec3::new(north, east, v.z))
 }
 
+/// Whether a position + velocity setpoint keeps its acceleration: ArduCopter's LOCAL_NED
+/// handler passes it on (`set_destination_posvelaccel`), its GLOBAL_INT handler drops it
+/// (`set_destination_posvel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum WithPosition {
+    KeepsAcceleration,
+    DropsAcceleration,
+}
+
 #[allow(clippy::too_many_arguments)]
 fn decode(
+    with_position: WithPosition,
     mask: Mask,
     position_m: Option<Vec3>,
     velocity_m_s: Vec3,
@@ -129,7 +140,10 @@ fn decode(
         (Some(position_m), false, _) => GuidedSetpoint::PosVelAcc {
             position_m,
             velocity_m_s,
-            accel_m_s2: accel,
+            accel_m_s2: match with_position {
+                WithPosition::KeepsAcceleration => accel,
+                WithPosition::DropsAcceleration => Vec3::zeros(),
+            },
         },
         (None, false, _) => GuidedSetpoint::VelAcc {
             velocity_m_s,
@@ -169,6 +183,7 @@ pub fn decode_global(
         }
     });
     decode(
+        WithPosition::DropsAcceleration,
         m.type_mask,
         position_m,
         ned_to_enu(&ned(m.vx, m.vy, m.vz)),
@@ -194,6 +209,7 @@ pub fn decode_local(m: &SET_POSITION_TARGET_LOCAL_NED_DATA, pose: &Pose) -> Deco
         position_m += pose.position_m;
     }
     decode(
+        WithPosition::KeepsAcceleration,
         m.type_mask,
         Some(position_m),
         to_enu(ned(m.vx, m.vy, m.vz)),
@@ -313,5 +329,41 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn global_int_drops_the_acceleration_of_a_position_and_velocity_setpoint_as_arducopter_does() {
+        let world = World {
+            home: crate::sim::solo::DEFAULT_HOME,
+        };
+        let global = SET_POSITION_TARGET_GLOBAL_INT_DATA {
+            time_boot_ms: 0,
+            lat_int: 374_275_000,
+            lon_int: -1_221_697_000,
+            alt: 3.0,
+            vx: 0.5,
+            vy: 0.0,
+            vz: 0.0,
+            afx: 0.3,
+            afy: 0.1,
+            afz: 0.0,
+            yaw: 1.0,
+            yaw_rate: 0.2,
+            type_mask: Mask::empty(),
+            target_system: 1,
+            target_component: 1,
+            coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        };
+        assert!(matches!(
+            decode_global(&global, &world, &pose()),
+            Decoded::Setpoint(GuidedSetpoint::PosVelAcc { accel_m_s2, velocity_m_s, .. }, _)
+                if accel_m_s2 == Vec3::zeros() && velocity_m_s.norm() > 0.4
+        ));
+        // The same from LOCAL_NED keeps it.
+        assert!(matches!(
+            decode_local(&local(0, MavFrame::MAV_FRAME_LOCAL_NED), &pose()),
+            Decoded::Setpoint(GuidedSetpoint::PosVelAcc { accel_m_s2, .. }, _)
+                if (accel_m_s2 - Vec3::new(0.1, 0.0, 0.0)).norm() < 1e-6
+        ));
     }
 }

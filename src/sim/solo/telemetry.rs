@@ -34,10 +34,12 @@ pub enum TelemetryKind {
     MountStatus,
     HomePosition,
     AutopilotVersion,
+    /// The EKF origin (GPS_GLOBAL_ORIGIN), on request once the GPS has had a fix.
+    GpsGlobalOrigin,
 }
 
 impl TelemetryKind {
-    pub const ALL: [TelemetryKind; 13] = [
+    pub const ALL: [TelemetryKind; 14] = [
         TelemetryKind::Heartbeat,
         TelemetryKind::SysStatus,
         TelemetryKind::GpsRawInt,
@@ -51,6 +53,7 @@ impl TelemetryKind {
         TelemetryKind::MountStatus,
         TelemetryKind::HomePosition,
         TelemetryKind::AutopilotVersion,
+        TelemetryKind::GpsGlobalOrigin,
     ];
 
     /// The MAVLink message id.
@@ -59,6 +62,7 @@ impl TelemetryKind {
             TelemetryKind::Heartbeat => 0,
             TelemetryKind::SysStatus => 1,
             TelemetryKind::GpsRawInt => 24,
+            TelemetryKind::GpsGlobalOrigin => 49,
             TelemetryKind::Attitude => 30,
             TelemetryKind::LocalPositionNed => 32,
             TelemetryKind::GlobalPositionInt => 33,
@@ -89,7 +93,8 @@ impl TelemetryKind {
             | TelemetryKind::MountStatus => Stream::Extra3,
             TelemetryKind::Heartbeat
             | TelemetryKind::HomePosition
-            | TelemetryKind::AutopilotVersion => return None,
+            | TelemetryKind::AutopilotVersion
+            | TelemetryKind::GpsGlobalOrigin => return None,
         })
     }
 
