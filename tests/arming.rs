@@ -65,7 +65,7 @@ fn take_off_waits_until_the_vehicle_can_arm_and_says_what_it_lacks_meanwhile() {
     assert!(
         seen.iter().any(|(t, s)| *t >= 1.0
             && !s.contains("GPS:")
-            && s.contains("EKF: no horizontal velocity, no absolute horizontal position")
+            && s.contains("EKF: no absolute horizontal position, constant-position mode")
             && s.contains("pre-arm checks failing")),
         "then the missing estimate: {seen:?}"
     );

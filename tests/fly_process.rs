@@ -3,24 +3,22 @@
 //! mid-transition and during a take-off (abort-and-hold), and the process killed
 //! mid-transition (the vehicle stops by itself after GUID_TIMEOUT).
 
-#[path = "support/binary.rs"]
-mod binary;
 #[path = "support/flight.rs"]
 mod flight;
+#[path = "support/fly_child.rs"]
+mod fly_child;
 #[path = "support/relay.rs"]
 mod relay;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
 
-use std::io::{BufRead, BufReader, Read};
-use std::process::{Child, Command};
-use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
 use cinepilot::core::geometry::Vec3;
 use cinepilot::sim::solo::{DEFAULT_HOME, FlightMode};
 use cinepilot::sim::{SoloConfig, SoloServer};
 use flight::time_to_slow;
+use fly_child::Fly;
 use relay::Relay;
 
 /// The simulated Solo standing at (6, -3) with its home at the default origin, and a relay
@@ -35,118 +33,40 @@ fn vehicle_behind_relay(loss: f64) -> (SoloServer, Relay) {
     (sim, relay)
 }
 
-/// A running `fly`, its stderr read line by line as it comes.
-struct Fly {
-    child: Child,
-    stderr: Receiver<String>,
-    seen: Vec<String>,
-    _dir: temp_dir::TempDir,
-}
-
-impl Fly {
-    fn start(relay: &Relay, takeoff_m: f64, to: &[&str]) -> Fly {
-        let dir = temp_dir::TempDir::new("fly_process", &format!("{}", relay.addr.port()));
-        let base = [
-            DEFAULT_HOME.lat_deg,
-            DEFAULT_HOME.lon_deg,
-            DEFAULT_HOME.height_m,
-        ]
-        .map(|v| v.to_string());
-        let mut args = vec![
-            "fly".to_string(),
-            "--vehicle".into(),
-            format!("udpout:{}", relay.addr),
-            "--base".into(),
-            base[0].clone(),
-            base[1].clone(),
-            base[2].clone(),
-            "--scene".into(),
-            "assets/scenes/dance-duet.toml".into(),
-            "--takeoff".into(),
-            takeoff_m.to_string(),
-            "--tlog-dir".into(),
-            dir.0.display().to_string(),
-        ];
-        for shot in to {
-            args.push("--to".into());
-            args.push((*shot).into());
-        }
-        let mut child = binary::spawn(&args);
-        let (lines, stderr) = channel();
-        let pipe = child.stderr.take().expect("stderr");
-        std::thread::spawn(move || {
-            for line in BufReader::new(pipe).lines().map_while(Result::ok) {
-                if lines.send(line).is_err() {
-                    break;
-                }
-            }
-        });
-        Fly {
-            child,
-            stderr,
-            seen: Vec::new(),
-            _dir: dir,
-        }
+/// `fly` against the vehicle behind `relay`: take off to `takeoff_m`, then `to`, shot by shot.
+fn start(relay: &Relay, takeoff_m: f64, to: &[&str]) -> (Fly, temp_dir::TempDir) {
+    let dir = temp_dir::TempDir::new("fly_process", &format!("{}", relay.addr.port()));
+    let base = [
+        DEFAULT_HOME.lat_deg,
+        DEFAULT_HOME.lon_deg,
+        DEFAULT_HOME.height_m,
+    ]
+    .map(|v| v.to_string());
+    let mut args = vec![
+        "--vehicle".to_string(),
+        format!("udpout:{}", relay.addr),
+        "--base".into(),
+        base[0].clone(),
+        base[1].clone(),
+        base[2].clone(),
+        "--scene".into(),
+        "assets/scenes/dance-duet.toml".into(),
+        "--takeoff".into(),
+        takeoff_m.to_string(),
+        "--tlog-dir".into(),
+        dir.0.display().to_string(),
+    ];
+    for shot in to {
+        args.push("--to".into());
+        args.push((*shot).into());
     }
-
-    /// Wait for a line of stderr containing `needle`.
-    fn wait_for(&mut self, needle: &str, within: Duration) {
-        let until = Instant::now() + within;
-        while let Some(left) = until.checked_duration_since(Instant::now()) {
-            match self.stderr.recv_timeout(left) {
-                Ok(line) => {
-                    let found = line.contains(needle);
-                    self.seen.push(line);
-                    if found {
-                        return;
-                    }
-                }
-                Err(_) => break,
-            }
-        }
-        panic!(
-            "no {needle:?} within {within:?}; stderr so far:\n{}",
-            self.seen.join("\n")
-        );
-    }
-
-    /// Send SIGINT (Ctrl-C).
-    fn interrupt(&self) {
-        let status = Command::new("kill")
-            .args(["-INT", &self.child.id().to_string()])
-            .status()
-            .expect("kill runs");
-        assert!(status.success());
-    }
-
-    /// Wait for the exit: success, and the summary line of DESIGN section 7.
-    fn summary(mut self) -> serde_json::Value {
-        let status = self.child.wait().expect("fly exits");
-        let mut stdout = String::new();
-        self.child
-            .stdout
-            .take()
-            .expect("stdout")
-            .read_to_string(&mut stdout)
-            .expect("stdout");
-        self.seen.extend(self.stderr.try_iter());
-        assert!(
-            status.success(),
-            "{status}\n{stdout}\n{}",
-            self.seen.join("\n")
-        );
-        // Shown when the test fails.
-        println!("stdout:\n{stdout}\nstderr:\n{}", self.seen.join("\n"));
-        let last = stdout.lines().last().expect("a summary line");
-        let summary: serde_json::Value = serde_json::from_str(last).expect("JSON");
-        summary["summary"].clone()
-    }
+    (Fly::spawn(&args), dir)
 }
 
 #[test]
 fn a_flight_through_a_relay_losing_20_percent_of_frames_still_completes_within_tolerance() {
     let (sim, relay) = vehicle_behind_relay(0.2);
-    let fly = Fly::start(&relay, 3.0, &["apex", "external:Ana", "internal:Leo"]);
+    let (fly, _dir) = start(&relay, 3.0, &["apex", "external:Ana", "internal:Leo"]);
     let s = fly.summary();
     assert_eq!(s["transitions"], 3, "{s}");
     assert!(s["abort_confirm_ms"].is_null(), "{s}");
@@ -160,7 +80,7 @@ fn a_flight_through_a_relay_losing_20_percent_of_frames_still_completes_within_t
 #[test]
 fn ctrl_c_mid_transition_stops_the_stream_and_holds_the_vehicle_in_brake() {
     let (sim, relay) = vehicle_behind_relay(0.0);
-    let mut fly = Fly::start(&relay, 3.0, &["apex", "external:Ana"]);
+    let (mut fly, _dir) = start(&relay, 3.0, &["apex", "external:Ana"]);
     fly.wait_for("fly: to apex", Duration::from_secs(60));
     // Mid-move: the first progress line comes a second into the stream.
     fly.wait_for("setpoints, tracking error", Duration::from_secs(10));
@@ -189,7 +109,7 @@ fn ctrl_c_mid_transition_stops_the_stream_and_holds_the_vehicle_in_brake() {
 #[test]
 fn ctrl_c_during_the_take_off_holds_the_vehicle_where_it_is() {
     let (sim, relay) = vehicle_behind_relay(0.0);
-    let mut fly = Fly::start(&relay, 20.0, &["apex"]);
+    let (mut fly, _dir) = start(&relay, 20.0, &["apex"]);
     fly.wait_for("GUID_TIMEOUT was 3 s, now 1 s", Duration::from_secs(30));
     let until = Instant::now() + Duration::from_secs(20);
     while sim.truth().position_m.z < 3.0 {
@@ -212,7 +132,7 @@ fn ctrl_c_during_the_take_off_holds_the_vehicle_where_it_is() {
 #[test]
 fn killed_mid_transition_the_vehicle_flies_on_for_guid_timeout_then_stops() {
     let (sim, relay) = vehicle_behind_relay(0.0);
-    let mut fly = Fly::start(&relay, 3.0, &["apex", "external:Ana"]);
+    let (mut fly, _dir) = start(&relay, 3.0, &["apex", "external:Ana"]);
     fly.wait_for("fly: to external", Duration::from_secs(90));
     // Well into the move, and moving.
     let until = Instant::now() + Duration::from_secs(10);

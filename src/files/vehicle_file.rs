@@ -65,6 +65,8 @@ struct CinematicDoc {
 struct LinkDoc {
     guid_timeout_s: f64,
     brake_deceleration_m_s2: f64,
+    brake_mode_time_constant_s: f64,
+    brake_mode_lean_decel_m_s2: f64,
     setpoint_rate_hz: f64,
     gimbal_protocol: GimbalProtocolDoc,
     rc_sticks_present: bool,
@@ -76,6 +78,8 @@ impl Default for LinkDoc {
         Self {
             guid_timeout_s: link.guid_timeout_s,
             brake_deceleration_m_s2: link.brake_deceleration_m_s2,
+            brake_mode_time_constant_s: link.brake_mode_time_constant_s,
+            brake_mode_lean_decel_m_s2: link.brake_mode_lean_decel_m_s2,
             setpoint_rate_hz: link.setpoint_rate_hz,
             gimbal_protocol: link.gimbal_protocol.into(),
             rc_sticks_present: link.rc_sticks_present,
@@ -114,6 +118,8 @@ impl From<LinkDoc> for LinkProfile {
         LinkProfile {
             guid_timeout_s: doc.guid_timeout_s,
             brake_deceleration_m_s2: doc.brake_deceleration_m_s2,
+            brake_mode_time_constant_s: doc.brake_mode_time_constant_s,
+            brake_mode_lean_decel_m_s2: doc.brake_mode_lean_decel_m_s2,
             setpoint_rate_hz: doc.setpoint_rate_hz,
             gimbal_protocol: doc.gimbal_protocol.into(),
             rc_sticks_present: doc.rc_sticks_present,

@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage};
 
-use crate::link::readiness::Readiness;
+use crate::link::readiness::{Missing, Readiness};
 use crate::link::session::{LinkError, RETRY_EVERY, Session};
 use crate::link::vehicle::CopterMode;
 
@@ -15,6 +15,11 @@ use crate::link::vehicle::CopterMode;
 pub const TAKEOFF_SETTLED_M: f64 = 0.15;
 /// ... and climbs or sinks slower than this.
 pub const TAKEOFF_SETTLED_M_S: f64 = 0.1;
+
+/// While home is missing, it is asked for this often.
+const ASK_HOME_EVERY: Duration = Duration::from_secs(1);
+/// HOME_POSITION's message id.
+const HOME_POSITION_ID: f32 = 242.0;
 
 /// How long a take-off waits for the vehicle to become armable, and then for the climb.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -176,12 +181,29 @@ impl Session {
         let what = "waiting until the vehicle can arm";
         let mut last: Option<Readiness> = None;
         let started = Instant::now();
+        let mut asked_home_at: Option<Instant> = None;
         loop {
             self.still_wanted(Some(epoch), what)?;
             let now = Instant::now();
             let readiness = Readiness::assess(&self.state(), now);
             if last.as_ref() != Some(&readiness) {
                 progress(&readiness);
+            }
+            // Home comes unasked only when it changes, or at a message rate that a lossy link
+            // or a vehicle that ignores message intervals may never have taken: ask for it.
+            if readiness.missing.contains(&Missing::Home)
+                && asked_home_at.is_none_or(|at| now.duration_since(at) >= ASK_HOME_EVERY)
+            {
+                asked_home_at = Some(now);
+                self.send_for(
+                    Some(epoch),
+                    what,
+                    &self.command_message(
+                        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+                        [HOME_POSITION_ID, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                        0,
+                    ),
+                )?;
             }
             if readiness.is_ready() {
                 return Ok(());

@@ -253,7 +253,6 @@ mod tests {
             vec![
                 Missing::Ekf {
                     lacking: vec![
-                        "no horizontal velocity",
                         "no absolute horizontal position",
                         "constant-position mode (no GPS in use)"
                     ]
@@ -264,9 +263,9 @@ mod tests {
         );
         assert_eq!(
             r.summary(),
-            "EKF: no horizontal velocity, no absolute horizontal position, constant-position \
-             mode (no GPS in use); pre-arm checks failing; no home position (the vehicle says: \
-             PreArm: Need Position Estimate)"
+            "EKF: no absolute horizontal position, constant-position mode (no GPS in use); \
+             pre-arm checks failing; no home position (the vehicle says: PreArm: Need Position \
+             Estimate)"
         );
     }
 

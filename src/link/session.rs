@@ -382,6 +382,29 @@ impl Session {
         })
     }
 
+    /// A COMMAND_LONG to the vehicle.
+    pub(crate) fn command_message(
+        &self,
+        command: MavCmd,
+        params: [f32; 7],
+        confirmation: u8,
+    ) -> MavMessage {
+        let target = self.vehicle();
+        MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+            param1: params[0],
+            param2: params[1],
+            param3: params[2],
+            param4: params[3],
+            param5: params[4],
+            param6: params[5],
+            param7: params[6],
+            command,
+            target_system: target.system_id,
+            target_component: target.component_id,
+            confirmation,
+        })
+    }
+
     /// Send a COMMAND_LONG, re-sent until its COMMAND_ACK arrives; the vehicle's answer. A
     /// hold (abort-and-hold) while it is under way ends it.
     pub fn command(
@@ -402,7 +425,6 @@ impl Session {
         params: [f32; 7],
         timeout: Duration,
     ) -> Result<(), LinkError> {
-        let target = self.vehicle();
         let sent_at = Instant::now();
         let until = sent_at + timeout;
         let mut confirmation = 0u8;
@@ -410,19 +432,7 @@ impl Session {
             self.send_for(
                 Some(epoch),
                 what,
-                &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-                    param1: params[0],
-                    param2: params[1],
-                    param3: params[2],
-                    param4: params[3],
-                    param5: params[4],
-                    param6: params[5],
-                    param7: params[6],
-                    command,
-                    target_system: target.system_id,
-                    target_component: target.component_id,
-                    confirmation,
-                }),
+                &self.command_message(command, params, confirmation),
             )?;
             confirmation = confirmation.saturating_add(1);
             let retry_at = Instant::now() + RETRY_EVERY;
@@ -471,7 +481,6 @@ impl Session {
         timeout: Duration,
         every: Duration,
     ) -> Result<Duration, LinkError> {
-        let target = self.vehicle();
         let started = Instant::now();
         let until = started + timeout;
         let what = format!("switching to {mode:?}");
@@ -481,19 +490,11 @@ impl Session {
             self.send_for(
                 epoch,
                 &what,
-                &MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-                    param1: 1.0,
-                    param2: mode.custom() as f32,
-                    param3: 0.0,
-                    param4: 0.0,
-                    param5: 0.0,
-                    param6: 0.0,
-                    param7: 0.0,
-                    command: MavCmd::MAV_CMD_DO_SET_MODE,
-                    target_system: target.system_id,
-                    target_component: target.component_id,
-                    confirmation: 0,
-                }),
+                &self.command_message(
+                    MavCmd::MAV_CMD_DO_SET_MODE,
+                    [1.0, mode.custom() as f32, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    0,
+                ),
             )?;
             let retry_at = Instant::now() + every;
             while Instant::now() < retry_at.min(until) {

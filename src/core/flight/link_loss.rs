@@ -52,6 +52,14 @@
 //! What the model leaves out: the real stop is jerk-limited and overshoots the frozen target by
 //! the vehicle's lag; the profile's `a_b` is chosen low enough to cover that (see the bundled
 //! vehicle file).
+//!
+//! The same rule covers abort-and-hold: the director's BRAKE may come at any sample, and
+//! ArduCopter's BRAKE is no hard stop at these speeds. It shapes the velocity to zero with the
+//! gain PSC_JERK_XY / BRAKE_MODE_DECEL_RATE, so the speed decays exponentially (a 1.5 s time
+//! constant on ArduCopter SITL) and the vehicle runs on straight for about that long times its
+//! speed: `p + v s`, `0 <= s <= tau_b` ([`abort_stop_m`], the profile's
+//! `brake_mode_time_constant_s`). That segment is kept out of every sphere too, and the rule's
+//! usage is the larger of the two; its shortest safe duration is `|v_1| tau_b / F`.
 
 use crate::core::flight::profile::LinkProfile;
 use crate::core::geometry::Vec3;
@@ -285,9 +293,50 @@ fn free_run_into_m(position_m: &Vec3, direction: &Vec3, subject: &BlendSubject) 
     q / (-b + discriminant.sqrt())
 }
 
-/// The excursion's usage for `setpoint`: see [`Excursion::usage`].
+/// Abort-and-hold's BRAKE stop from `setpoint`: straight on along its velocity for
+/// `|v| tau_b + |v|^2 / (2 a_l)` (the profile's `brake_mode_time_constant_s` and
+/// `brake_mode_lean_decel_m_s2`: the shaped stop, and what the vehicle lags behind it where its
+/// lean limit cannot give the shaped deceleration); its start and end.
+pub fn abort_stop_m(setpoint: &Setpoint, link: &LinkProfile) -> (Vec3, Vec3) {
+    let p = setpoint.position_m;
+    let v = setpoint.velocity_m_s;
+    let reach_s =
+        link.brake_mode_time_constant_s + v.norm() / (2.0 * link.brake_mode_lean_decel_m_s2);
+    (p, p + v * reach_s)
+}
+
+/// The BRAKE stop's usage, as [`Excursion::usage`] counts it: its length over its length plus
+/// its clearance to the spheres.
+fn abort_usage(setpoint: &Setpoint, link: &LinkProfile, subjects: &[BlendSubject]) -> f64 {
+    let (from, to) = abort_stop_m(setpoint, link);
+    let reach = (to - from).norm();
+    if reach == 0.0 {
+        return 0.0;
+    }
+    let clearance = subjects
+        .iter()
+        .map(|s| segment_distance_m(&from, &to, &s.position_m) - s.d_min_m)
+        .fold(f64::INFINITY, |a, b| if b.is_nan() { b } else { a.min(b) });
+    if clearance == f64::INFINITY {
+        return 0.0;
+    }
+    let room = reach + clearance;
+    if room.is_nan() || room <= 0.0 {
+        return f64::INFINITY;
+    }
+    reach / room
+}
+
+/// The rule's usage for `setpoint`: the larger of the link-loss excursion's
+/// ([`Excursion::usage`]) and abort-and-hold's BRAKE stop's, so that neither the stream dying
+/// nor the director's abort at this sample carries the camera into a sphere.
 pub fn link_loss_usage(setpoint: &Setpoint, link: &LinkProfile, subjects: &[BlendSubject]) -> f64 {
-    Excursion::new(setpoint, link).usage(subjects)
+    let excursion = Excursion::new(setpoint, link).usage(subjects);
+    let abort = abort_usage(setpoint, link, subjects);
+    if excursion.is_nan() || abort.is_nan() {
+        return f64::INFINITY;
+    }
+    excursion.max(abort)
 }
 
 /// The shortest duration `T` at which a sample keeps the rule, given its setpoint at `T = 1`
@@ -306,17 +355,26 @@ pub fn shortest_safe_duration_s(
     at_least_s: f64,
 ) -> f64 {
     let at_least_s = at_least_s.max(0.0);
+    let v = at_one_second.velocity_m_s;
+    let speed = v.norm();
+    let free_run = if speed > 0.0 {
+        subjects
+            .iter()
+            .map(|s| free_run_into_m(&at_one_second.position_m, &(v / speed), s))
+            .fold(f64::INFINITY, f64::min)
+    } else {
+        f64::INFINITY
+    };
+    // The BRAKE stop along the velocity, `|v_1| tau_b / T + |v_1|^2 / (2 a_l T^2)`, stays within
+    // the free run ahead.
+    let abort_s = straight_stop_shortest_s(
+        speed,
+        free_run,
+        link.brake_mode_time_constant_s,
+        link.brake_mode_lean_decel_m_s2,
+    );
+    let at_least_s = at_least_s.max(abort_s);
     if at_one_second.acceleration_m_s2 == Vec3::zeros() {
-        let v = at_one_second.velocity_m_s;
-        let speed = v.norm();
-        let free_run = if speed > 0.0 {
-            subjects
-                .iter()
-                .map(|s| free_run_into_m(&at_one_second.position_m, &(v / speed), s))
-                .fold(f64::INFINITY, f64::min)
-        } else {
-            f64::INFINITY
-        };
         return straight_shortest_s(speed, free_run, link).max(at_least_s);
     }
     let keeps = |t: f64| link_loss_usage(&at_one_second.slowed(t), link, subjects) <= 1.0;
@@ -345,14 +403,25 @@ pub fn shortest_safe_duration_s(
 
 /// The closed form for a straight excursion: speed `v` at `T = 1`, free run `free_run_m`.
 fn straight_shortest_s(v: f64, free_run_m: f64, link: &LinkProfile) -> f64 {
+    straight_stop_shortest_s(
+        v,
+        free_run_m,
+        link.guid_timeout_s,
+        link.brake_deceleration_m_s2,
+    )
+}
+
+/// The shortest `T` at which a straight run of `v t_s / T + v^2 / (2 a T^2)` (speed `v` at
+/// `T = 1`) fits in `free_run_m`: the root of `F T^2 - v t_s T - v^2 / (2 a) = 0`.
+fn straight_stop_shortest_s(v: f64, free_run_m: f64, t_s: f64, decel_m_s2: f64) -> f64 {
     if v == 0.0 || free_run_m == f64::INFINITY {
         return 0.0;
     }
     if !(free_run_m > 0.0 && v.is_finite()) {
         return f64::INFINITY;
     }
-    let drift = v * link.guid_timeout_s;
-    let brake = v * v / (2.0 * link.brake_deceleration_m_s2);
+    let drift = v * t_s;
+    let brake = v * v / (2.0 * decel_m_s2);
     (drift + (drift * drift + 4.0 * brake * free_run_m).sqrt()) / (2.0 * free_run_m)
 }
 
@@ -360,12 +429,50 @@ fn straight_shortest_s(v: f64, free_run_m: f64, link: &LinkProfile) -> f64 {
 mod tests {
     use super::*;
 
+    /// The link-loss excursion alone: a BRAKE stop too short to matter.
     fn link(timeout_s: f64, brake_m_s2: f64) -> LinkProfile {
         LinkProfile {
             guid_timeout_s: timeout_s,
             brake_deceleration_m_s2: brake_m_s2,
+            brake_mode_time_constant_s: 1e-9,
+            brake_mode_lean_decel_m_s2: 1e9,
             ..LinkProfile::default()
         }
+    }
+
+    #[test]
+    fn an_abort_anywhere_keeps_braked_straight_on_out_of_the_spheres() {
+        // Slow, where BRAKE's straight run (|v| tau_b) reaches further than the drift-and-stop.
+        let l = LinkProfile {
+            guid_timeout_s: 1.0,
+            brake_deceleration_m_s2: 0.8,
+            brake_mode_time_constant_s: 1.6,
+            brake_mode_lean_decel_m_s2: 4.0,
+            ..LinkProfile::default()
+        };
+        let spheres = [sphere(3.0, 0.0, 0.0, 2.0)];
+        // 1 m free along x; at T = 1 the sample moves at 1 m/s.
+        let slow = moving(Vec3::zeros(), Vec3::x());
+        let (from, to) = abort_stop_m(&slow, &l);
+        assert_eq!((from, to), (Vec3::zeros(), Vec3::new(1.725, 0.0, 0.0)));
+        // The drift-and-stop needs 1/T + 1/(1.6 T^2) <= 1 (T = 1.435 s); BRAKE
+        // 1.6/T + 1/(8 T^2) <= 1 (T = 1.6739 s).
+        let t = shortest_safe_duration_s(&slow, &l, &spheres, 0.0);
+        let expected = (1.6 + (1.6f64 * 1.6 + 0.5).sqrt()) / 2.0;
+        assert!((t - expected).abs() < 1e-12, "{t}");
+        assert!((link_loss_usage(&slow.slowed(t), &l, &spheres) - 1.0).abs() < 1e-9);
+        assert!(link_loss_usage(&slow.slowed(0.99 * t), &l, &spheres) > 1.0);
+        // Its usage counts where the excursion's alone would not.
+        let drift_only = Excursion::new(&slow.slowed(t), &l).usage(&spheres);
+        assert!(drift_only < 1.0, "{drift_only}");
+        // With an acceleration too, the bisection honours it.
+        let curving = Setpoint {
+            acceleration_m_s2: Vec3::new(0.0, 0.01, 0.0),
+            ..slow
+        };
+        let t = shortest_safe_duration_s(&curving, &l, &spheres, 0.0);
+        assert!(link_loss_usage(&curving.slowed(t), &l, &spheres) <= 1.0);
+        assert!(t >= 1.6 * (1.0 - 1e-6), "{t}");
     }
 
     fn sphere(x: f64, y: f64, z: f64, r: f64) -> BlendSubject {

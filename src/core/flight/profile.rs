@@ -129,6 +129,15 @@ pub struct LinkProfile {
     /// The deceleration the vehicle is assumed to brake at, in a straight line, once the timeout
     /// has passed (m/s^2, positive). A conservative figure: lower means longer stops.
     pub brake_deceleration_m_s2: f64,
+    /// Abort-and-hold's BRAKE stop: ArduCopter shapes the velocity to zero with the gain
+    /// PSC_JERK_XY / BRAKE_MODE_DECEL_RATE, so at the speeds flown it decays exponentially and
+    /// the vehicle runs on straight for about this long times its speed (seconds, positive; a
+    /// conservative figure, longer means longer stops).
+    pub brake_mode_time_constant_s: f64,
+    /// BRAKE's deceleration where the lean limit binds (about g tan ANGLE_MAX), m/s^2: above
+    /// `tau_b` times it the vehicle cannot decelerate as fast as its shaped stop and lags
+    /// behind it, so the stop is bounded by `|v| tau_b + |v|^2 / (2 a_l)` (positive).
+    pub brake_mode_lean_decel_m_s2: f64,
     /// How often the console sends a setpoint in flight, Hz.
     pub setpoint_rate_hz: f64,
     pub gimbal_protocol: GimbalProtocol,
@@ -147,6 +156,8 @@ impl Default for LinkProfile {
         Self {
             guid_timeout_s: 1.0,
             brake_deceleration_m_s2: 0.8,
+            brake_mode_time_constant_s: 1.6,
+            brake_mode_lean_decel_m_s2: 3.5,
             setpoint_rate_hz: 25.0,
             gimbal_protocol: GimbalProtocol::GimbalManagerV2,
             rc_sticks_present: false,
@@ -543,6 +554,16 @@ impl VehicleProfile {
         timeout.finite()?;
         timeout.require(link.guid_timeout_s >= 0.0, "at least 0")?;
         Field::stored("link.brake_deceleration_m_s2", link.brake_deceleration_m_s2).positive()?;
+        Field::stored(
+            "link.brake_mode_time_constant_s",
+            link.brake_mode_time_constant_s,
+        )
+        .positive()?;
+        Field::stored(
+            "link.brake_mode_lean_decel_m_s2",
+            link.brake_mode_lean_decel_m_s2,
+        )
+        .positive()?;
         let rate = Field::stored("link.setpoint_rate_hz", link.setpoint_rate_hz);
         rate.positive()?;
         let timeout_s = link.guid_timeout_s.max(ARDUCOPTER_MIN_GUID_TIMEOUT_S);

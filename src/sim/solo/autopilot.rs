@@ -15,11 +15,14 @@
 //! - LOITER: holds position; without a transmitter the throttle stick reads zero, which LOITER
 //!   takes as "descend at PILOT_SPEED_DN" (0 = PILOT_SPEED_UP), so it sinks, lands and, after
 //!   DISARM_DELAY, disarms.
-//! - BRAKE: stops as hard as BRAKE_MODE_DECEL_RATE (7.5 m/s^2) and the lean limit allow (90 % of
-//!   g tan ANGLE_MAX, the rest left to the feedback), jerk limited by the body-rate limit, then
-//!   holds where it stopped. Vertically its climb rate is shaped to zero as ArduCopter's
-//!   `shape_vel_accel` does, with gain PSC_JERK_Z / BRAKE_MODE_DECEL_RATE: at the speeds flown
-//!   that decays with a 1.5 s time constant, so a climb goes on about 1.5 s times its rate.
+//! - BRAKE: shapes the velocity to zero as ArduCopter's `shape_vel_accel` does, with the
+//!   acceleration limit BRAKE_MODE_DECEL_RATE (7.5 m/s^2) and the position controller's jerk
+//!   (PSC_JERK_XY, PSC_JERK_Z: 5 m/s^3), then holds where it stopped. Its gain is
+//!   jerk / acceleration, 5 / 7.5 per second, and in the linear region (below 11 m/s) the speed
+//!   decays with a 1.5 s time constant: the vehicle runs on about 1.5 s times its speed, in
+//!   the horizontal as a climb does in the vertical (ArduCopter SITL: 1.17 m on from 0.85 m/s).
+//!   Where the lean limit cannot give the shaped deceleration (above about 5 m/s at 20 deg) the
+//!   vehicle lags its stop and overshoots it.
 //! - LAND: holds position and descends at LAND_SPEED_HIGH (0 = WPNAV_SPEED_DN) above
 //!   LAND_ALT_LOW, LAND_SPEED below; disarms once landed.
 //! - RTL: climbs to max(RTL_ALT, current + RTL_CLIMB_MIN) (never down), flies home at RTL_SPEED
@@ -44,14 +47,10 @@ use super::modes::FlightMode;
 use super::params::{Param, Params};
 use super::rtl::{RtlPhase, return_height_m};
 use super::safety::BatteryState;
-use crate::core::flight::GRAVITY_M_S2;
 use crate::core::geometry::Vec3;
 
 /// ArduCopter's BRAKE_MODE_DECEL_RATE, m/s^2.
 pub const BRAKE_DECEL_M_S2: f64 = 7.5;
-/// The share of the lean limit BRAKE's shaping uses: the rest is the feedback's, so the
-/// vehicle keeps up with its stop instead of overshooting it.
-const BRAKE_LEAN_SHARE: f64 = 0.9;
 /// ArduCopter's BRAKE_MODE_SPEED_Z, m/s.
 const BRAKE_SPEED_Z_M_S: f64 = 2.5;
 /// The magic param2 values of MAV_CMD_COMPONENT_ARM_DISARM.
@@ -98,8 +97,6 @@ pub struct Situation<'a> {
     /// Whether home has been set (from the first GPS fix).
     pub home_known: bool,
     pub params: &'a Params,
-    /// The profile's roll/pitch rate limit (for BRAKE's jerk).
-    pub max_body_rate_rad_s: f64,
     pub battery_v: f64,
     pub battery_used_mah: f64,
 }
@@ -493,10 +490,9 @@ impl Autopilot {
                 if landed {
                     return grounded(Motors::GroundIdle);
                 }
-                let lean = (s.params.f(Param::AngleMax) / 100.0).to_radians();
-                limits.horizontal.accel_m_s2 =
-                    BRAKE_DECEL_M_S2.min(BRAKE_LEAN_SHARE * GRAVITY_M_S2 * lean.tan());
-                limits.horizontal.jerk_m_s3 = GRAVITY_M_S2 * s.max_body_rate_rad_s;
+                // The position controller's jerk (PSC_JERK_XY, set by wpnav_limits) stays:
+                // with BRAKE_MODE_DECEL_RATE its shaping gain is 5 / 7.5 per second.
+                limits.horizontal.accel_m_s2 = BRAKE_DECEL_M_S2;
                 limits.vertical.climb_m_s = BRAKE_SPEED_Z_M_S;
                 limits.vertical.descent_m_s = BRAKE_SPEED_Z_M_S;
                 limits.vertical.accel_m_s2 = BRAKE_DECEL_M_S2;

@@ -281,8 +281,10 @@ impl SimSolo {
                 0.02,
             )
         } else {
+            // What ArduCopter's EKF3 reports without GPS in use (SITL: 0xa7).
             (
                 EkfStatusFlags::EKF_ATTITUDE
+                    | EkfStatusFlags::EKF_VELOCITY_HORIZ
                     | EkfStatusFlags::EKF_VELOCITY_VERT
                     | EkfStatusFlags::EKF_POS_VERT_ABS
                     | EkfStatusFlags::EKF_CONST_POS_MODE,

@@ -259,61 +259,83 @@ fn guid_timeout_flies_on_at_the_last_velocity_then_stops() {
     }
 }
 
-#[test]
-fn brake_stops_hard_and_holds_within_centimetres() {
+/// Fly north at `speed_m_s` (eased in at 2.5 m/s^2), then BRAKE: the run on from there, the
+/// time to below a tenth of the speed, and the largest tilt meanwhile.
+fn brake_from(speed_m_s: f64) -> (SimSolo, f64, f64, f64) {
     let mut sim = airborne(10.0);
     let start = sim.truth().position_m;
-    for i in 0..150 {
-        let t = f64::from(i) * 0.04;
-        let v = Vec3::new(0.0, (t * 2.5).min(8.0), 0.0);
-        let p = start
-            + Vec3::new(
-                0.0,
-                if t < 3.2 {
-                    1.25 * t * t
-                } else {
-                    12.8 + 8.0 * (t - 3.2)
-                },
-                0.0,
-            );
-        sim.handle(&local_setpoint(p, v, None));
+    let ramp_s = speed_m_s / 2.5;
+    for i in 0..((ramp_s + 3.0) / 0.04) as usize {
+        let t = i as f64 * 0.04;
+        let (y, v) = if t < ramp_s {
+            (1.25 * t * t, 2.5 * t)
+        } else {
+            (1.25 * ramp_s * ramp_s + speed_m_s * (t - ramp_s), speed_m_s)
+        };
+        sim.handle(&local_setpoint(
+            start + Vec3::new(0.0, y, 0.0),
+            Vec3::new(0.0, v, 0.0),
+            None,
+        ));
         sim.step(0.04);
     }
-    let speed = sim.truth().velocity_m_s.norm();
-    assert!(speed > 7.0, "{speed}");
+    let from = sim.truth().position_m;
+    assert!((sim.truth().velocity_m_s.norm() - speed_m_s).abs() < 0.1 * speed_m_s);
     assert_eq!(
         set_mode(&mut sim, FlightMode::Brake),
         MavResult::MAV_RESULT_ACCEPTED
     );
-    let mut stopped_at = None;
-    for i in 0..2000 {
+    let (mut slowed_s, mut tilt_max) = (None, 0.0f64);
+    for i in 0..6000 {
         sim.step(0.0025);
         let t = sim.truth();
-        // Leans no further than ANGLE_MAX (20 deg) and a hair.
-        let tilt = (t.roll_rad.powi(2) + t.pitch_rad.powi(2)).sqrt();
-        assert!(tilt < 20.5f64.to_radians(), "{}", tilt.to_degrees());
-        if stopped_at.is_none() && t.velocity_m_s.norm() < 0.1 {
-            stopped_at = Some(f64::from(i) * 0.0025);
+        tilt_max = tilt_max.max((t.roll_rad.powi(2) + t.pitch_rad.powi(2)).sqrt());
+        if slowed_s.is_none() && t.velocity_m_s.norm() < 0.1 * speed_m_s {
+            slowed_s = Some(f64::from(i) * 0.0025);
         }
     }
-    let stopped_at = stopped_at.expect("stopped");
-    // From 8 m/s at g tan 20 deg = 3.6 m/s^2: 2.2 s plus the jerk and lag.
-    assert!(stopped_at < 3.2, "{stopped_at}");
-    // The velocity I term has learned the drag of 8 m/s; unlearning it brings the vehicle back
-    // a little behind where it stopped, slowly (the PI loop's slow mode, about 3 s).
-    let stop = sim.truth().position_m;
-    let mut back = 0.0f64;
-    for _ in 0..60 {
-        run(&mut sim, 0.1);
-        back = back.max((sim.truth().position_m - stop).norm());
+    let run_m = (sim.truth().position_m - from).norm();
+    (sim, run_m, slowed_s.expect("stopped"), tilt_max)
+}
+
+#[test]
+fn brake_runs_on_as_arducopters_shaping_does_then_holds_within_centimetres() {
+    // Below the lean limit the speed decays with PSC_JERK_XY / BRAKE_MODE_DECEL_RATE: a 1.5 s
+    // time constant, so it runs on 1.5 s times its speed and takes ln 10 of them to a tenth.
+    // ArduCopter SITL: 1.17 m on from 0.85 m/s (1.38 s times the speed).
+    for speed_m_s in [0.8, 2.0] {
+        let (mut sim, run_m, slowed_s, _) = brake_from(speed_m_s);
+        let per_speed_s = run_m / speed_m_s;
+        assert!(
+            (1.25..=1.7).contains(&per_speed_s),
+            "{speed_m_s} m/s: {run_m} m"
+        );
+        assert!(
+            (2.9..=4.2).contains(&slowed_s),
+            "{speed_m_s} m/s: {slowed_s} s"
+        );
+        let hold = sim.truth().position_m;
+        for _ in 0..30 {
+            run(&mut sim, 0.1);
+            assert!((sim.truth().position_m - hold).norm() < 0.05);
+        }
     }
-    println!("stopped from 8 m/s in {stopped_at:.2} s, came back {back:.3} m");
-    let hold = sim.truth().position_m;
-    for _ in 0..50 {
-        run(&mut sim, 0.1);
-        assert!((sim.truth().position_m - hold).norm() < 0.05);
+    // Fast, the lean limit (20 deg) bounds the deceleration: the vehicle lags its stop, never
+    // leans past the limit, and still comes to rest.
+    let (_, run_m, slowed_s, tilt_max) = brake_from(8.0);
+    assert!(tilt_max < 20.5f64.to_radians(), "{}", tilt_max.to_degrees());
+    // The planner's bound on it (the bundled profile's link section): 8 x 1.6 + 8^2 / 7.
+    assert!(run_m < 8.0 * 1.6 + 64.0 / 7.0, "{run_m} m");
+    assert!(slowed_s < 12.0, "{slowed_s} s");
+    // ... and the bound holds at every speed.
+    for speed_m_s in [3.0, 5.0, 6.5] {
+        let (_, run_m, _, _) = brake_from(speed_m_s);
+        let bound_m = speed_m_s * 1.6 + speed_m_s * speed_m_s / 7.0;
+        assert!(
+            run_m < bound_m,
+            "{speed_m_s} m/s: {run_m} m over {bound_m} m"
+        );
     }
-    assert!(back < 0.35, "{back}");
 }
 
 #[test]

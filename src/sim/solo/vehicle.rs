@@ -78,7 +78,6 @@ pub(super) struct Snapshot {
     position_ok: bool,
     home_known: bool,
     params: Params,
-    max_body_rate_rad_s: f64,
     battery_v: f64,
     battery_used_mah: f64,
 }
@@ -92,7 +91,6 @@ impl Snapshot {
             position_ok: self.position_ok,
             home_known: self.home_known,
             params: &self.params,
-            max_body_rate_rad_s: self.max_body_rate_rad_s,
             battery_v: self.battery_v,
             battery_used_mah: self.battery_used_mah,
         }
@@ -234,7 +232,6 @@ impl SimSolo {
             position_ok: self.estimate_ok(),
             home_known: self.gps_fixed(),
             params: self.params.clone(),
-            max_body_rate_rad_s: self.config.profile.max_body_rate_rad_s,
             battery_v: self.battery.voltage_v(),
             battery_used_mah: self.battery.consumed_mah(),
         }
