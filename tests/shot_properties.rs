@@ -3,9 +3,11 @@
 //! Every check recomputes what it asserts from the returned pose with its own copy of the
 //! normative projection (DESIGN section 3), so a wrong composer cannot vouch for itself.
 //! Scenes that admit no safe composition are allowed to fail with a reason, but the failure rate
-//! per type is bounded, so a composer that gives up too easily fails here too.
+//! per type is bounded, so a composer that gives up too easily fails here too; over-the-shoulder
+//! refusals are also checked against a brute-force search for a pose (`support/over_shoulder_oracle.rs`).
 
 use std::cell::Cell;
+use std::ops::Range;
 use std::path::Path;
 
 use cinepilot::core::geometry::{Side, Vec3};
@@ -19,6 +21,10 @@ use proptest::test_runner::{Config, TestCaseError, TestRunner};
 
 const CASES: u32 = 2000;
 
+#[path = "support/over_shoulder_oracle.rs"]
+mod over_shoulder_oracle;
+use over_shoulder_oracle::Oracle;
+
 fn library() -> ShotLibrary {
     load_shot_library(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/shots.toml")).unwrap()
 }
@@ -26,6 +32,11 @@ fn library() -> ShotLibrary {
 /// A random but plausible scene: two people 0.3-12 m apart, on level ground or a stage, any
 /// heading, gaze anywhere (slightly up or down), any camera from 30 to 120 degrees.
 fn scene_strategy() -> impl Strategy<Value = (Scene, usize)> {
+    scenes_apart(0.3..12.0)
+}
+
+/// As [`scene_strategy`], with the people `separation_m` apart (horizontally).
+fn scenes_apart(separation_m: Range<f64>) -> impl Strategy<Value = (Scene, usize)> {
     let subject = (
         -0.25f64..0.25,                // gaze elevation
         0.0f64..std::f64::consts::TAU, // gaze heading
@@ -34,7 +45,7 @@ fn scene_strategy() -> impl Strategy<Value = (Scene, usize)> {
     );
     (
         (-20.0f64..20.0, -20.0f64..20.0, 0.0f64..1.5), // A's ground position, stage height
-        (0.3f64..12.0, 0.0f64..std::f64::consts::TAU, -0.8f64..0.8), // separation, bearing, height step
+        (separation_m, 0.0f64..std::f64::consts::TAU, -0.8f64..0.8), // separation, bearing, height step
         subject.clone(),
         subject,
         (
@@ -280,6 +291,29 @@ fn check_two_subject(
     Ok(())
 }
 
+/// Where the other subject's eye point must be in an over-the-shoulder shot, restated from the
+/// library's fields: `framing.frame_margin` inside every edge, and inside `other_y_range` where
+/// the shot gives one. Returns `([left, right], [top, bottom])`.
+fn other_window(library: &ShotLibrary, shot_type: ShotType) -> ([f64; 2], [f64; 2]) {
+    let m = library.framing.frame_margin;
+    let spec = library.spec(shot_type).unwrap();
+    let y = spec.other_y_range.unwrap_or([m, 1.0 - m]);
+    ([m, 1.0 - m], [y[0].max(m), y[1].min(1.0 - m)])
+}
+
+/// Pitch of the shot's camera, degrees.
+fn pitch_deg(shot: &Shot) -> f64 {
+    (shot.pose.look_at_m - shot.pose.look_from_m)
+        .normalize()
+        .z
+        .asin()
+        .to_degrees()
+}
+
+/// Issue 14 point 5: an over-the-shoulder shot frames the primary at its third and the other
+/// subject's eye point inside its window (so both eye points are inside [0, 1] x [0, 1]), the
+/// other in front of the camera and in the opposite half, at the shot's pitch or inside its range,
+/// at the shot size (held by the crop, whatever the pitch).
 fn check_over_shoulder(
     scene: &Scene,
     primary: usize,
@@ -299,7 +333,7 @@ fn check_over_shoulder(
         )
     };
     let (px, py, _) = proj(&p.position_m);
-    let (ox, _, oz) = proj(&o.position_m);
+    let (ox, oy, oz) = proj(&o.position_m);
     ensure(oz > 0.0, || {
         format!("the other subject is behind the camera (depth {oz})")
     })?;
@@ -315,14 +349,221 @@ fn check_over_shoulder(
         format!("primary at ({px}, {py}), want ({tx}, {})", spec.target[1])
     })?;
     ensure(near(ox, tox), || format!("other at x = {ox}, want {tox}"))?;
+    let ([left, right], [top, bottom]) = other_window(library, shot_type);
+    let tol = 1e-9;
+    ensure(
+        ox >= left - tol && ox <= right + tol && oy >= top - tol && oy <= bottom + tol,
+        || {
+            format!(
+                "{}'s eye point at ({ox}, {oy}) is outside [{left}, {right}] x [{top}, {bottom}] \
+                 (pitch {} deg)",
+                o.name,
+                pitch_deg(shot)
+            )
+        },
+    )?;
+    ensure(
+        !shot
+            .warnings
+            .iter()
+            .any(|w| matches!(w, ShotWarning::OutOfFrame { .. })),
+        || "an over-the-shoulder shot warns of eyes out of frame".into(),
+    )?;
+    if shot_type == ShotType::ExternalAbove {
+        ensure(oy > py, || {
+            format!(
+                "from above, the other subject's eyes (y {oy}) are not below the primary's ({py})"
+            )
+        })?;
+    }
+    let [low, high] = spec.phi_range_deg.unwrap_or([spec.phi_deg; 2]);
+    let pitch = pitch_deg(shot);
+    ensure(pitch >= low - 1e-6 && pitch <= high + 1e-6, || {
+        format!("pitch {pitch} deg outside [{low}, {high}]")
+    })?;
     check_heads(
         shot,
         scene,
         &p.position_m,
         p.head_height_m(),
         library.distances.heads(spec.distance),
-        spec.phi_deg != 0.0,
+        false,
     )
+}
+
+/// Over-the-shoulder shots of people 0.5-6 m apart, each scene with both primaries and on both
+/// sides of the line: every shot produced passes [`check_over_shoulder`] and stands on the side
+/// asked for, off the line of action. Returns (requests, impossible, smallest camera offset from
+/// the line in metres).
+fn over_shoulder_in_frame(shot_type: ShotType) -> (u32, u32, f64) {
+    let library = library();
+    let impossible = Cell::new(0u32);
+    let min_offset_m = Cell::new(f64::INFINITY);
+    let mut runner = TestRunner::new(Config {
+        cases: CASES / 2,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&scenes_apart(0.5..6.0), |(scene, _)| {
+            let session = session_sign(&scene);
+            for primary in 0..2 {
+                for sign in [session, -session] {
+                    let side = if sign > 0.0 {
+                        Side::Positive
+                    } else {
+                        Side::Negative
+                    };
+                    let request = ShotRequest {
+                        shot: shot_type,
+                        primary: Some(primary),
+                        side: Some(side),
+                    };
+                    match compose(&scene, &library, &request) {
+                        Ok(shot) => {
+                            check_over_shoulder(&scene, primary, &library, &shot, shot_type)?;
+                            let offset = (shot.pose.look_from_m - scene.subjects[0].position_m)
+                                .dot(&line_normal(&scene));
+                            ensure(offset * sign > 0.0, || {
+                                format!("camera off side {sign} (offset {offset} m)")
+                            })?;
+                            min_offset_m.set(min_offset_m.get().min(offset.abs()));
+                        }
+                        Err(
+                            ShotError::CannotCompose { reason, .. }
+                            | ShotError::CannotMakeSafe { reason, .. },
+                        ) => {
+                            ensure(!reason.is_empty(), || "an error without a reason".into())?;
+                            impossible.set(impossible.get() + 1);
+                        }
+                        Err(e) => return Err(TestCaseError::fail(format!("unexpected error {e}"))),
+                    }
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let requests = 4 * (CASES / 2);
+    eprintln!(
+        "{shot_type}, people 0.5-6 m apart, both primaries and sides: {} of {requests} requests \
+         impossible ({:.1}%); camera at least {:.3} m off the line of action",
+        impossible.get(),
+        100.0 * f64::from(impossible.get()) / f64::from(requests),
+        min_offset_m.get()
+    );
+    (requests, impossible.get(), min_offset_m.get())
+}
+
+/// The composer's pitches, restated from its documentation: the shot's own, the bounds of its
+/// range, and every 5 degrees from its own between them.
+fn pitch_grid_deg(library: &ShotLibrary, shot_type: ShotType) -> Vec<f64> {
+    let spec = library.spec(shot_type).unwrap();
+    let [low, high] = spec.phi_range_deg.unwrap_or([spec.phi_deg; 2]);
+    let mut grid = vec![spec.phi_deg, low, high];
+    for k in 1..36 {
+        for p in [
+            spec.phi_deg - 5.0 * f64::from(k),
+            spec.phi_deg + 5.0 * f64::from(k),
+        ] {
+            if (low..=high).contains(&p) {
+                grid.push(p);
+            }
+        }
+    }
+    grid
+}
+
+/// Scenes of people `separation_m` apart, both primaries, on the session side: wherever the
+/// brute-force [`Oracle`] finds a pose that keeps every rule with a margin, the composer must
+/// produce the shot. Returns (requests, composed, found by the oracle).
+fn impossible_only_where_nothing_exists(
+    shot_type: ShotType,
+    separation_m: Range<f64>,
+    cases: u32,
+) -> (u32, u32, u32) {
+    let library = library();
+    let spec = library.spec(shot_type).unwrap().clone();
+    let pitches = pitch_grid_deg(&library, shot_type);
+    let (composed, found) = (Cell::new(0u32), Cell::new(0u32));
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    runner
+        .run(&scenes_apart(separation_m), |(scene, _)| {
+            for primary in 0..2 {
+                let (p, o) = (&scene.subjects[primary], &scene.subjects[1 - primary]);
+                let tan_half_h_max = (0.5 * scene.camera.fov_max_rad).tan();
+                let tan_half_v = tan_half_h_max / scene.camera.aspect;
+                let desired_depth_m = library.distances.heads(spec.distance) * p.head_height_m()
+                    / (2.0 * (1.0 - spec.target[1]) * tan_half_v);
+                let oracle = Oracle {
+                    primary_eye_m: p.position_m,
+                    other_eye_m: o.position_m,
+                    spheres: scene.subjects.each_ref().map(|s| (s.position_m, s.d_min_m)),
+                    into_side: line_normal(&scene) * session_sign(&scene),
+                    line_point_m: scene.subjects[0].position_m,
+                    aspect: scene.camera.aspect,
+                    tan_half_h_max,
+                    desired_depth_m,
+                    max_depth_m: desired_depth_m / library.framing.min_resolution,
+                    primary_target: (spec.target[0], spec.target[1]),
+                    other_x: spec.other_target_x.unwrap(),
+                    other_y: other_window(&library, shot_type).1,
+                };
+                let request = ShotRequest {
+                    shot: shot_type,
+                    primary: Some(primary),
+                    side: None,
+                };
+                let result = compose(&scene, &library, &request);
+                let exists = oracle.find(&pitches);
+                composed.set(composed.get() + u32::from(result.is_ok()));
+                found.set(found.get() + u32::from(exists.is_some()));
+                if let (Some((pitch, camera)), Err(e)) = (exists, &result) {
+                    return Err(TestCaseError::fail(format!(
+                        "{shot_type} of {}: reported impossible ({e}), but a camera at {camera:?} \
+                         pitched {pitch} deg frames both",
+                        p.name
+                    )));
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let requests = 2 * cases;
+    eprintln!(
+        "{shot_type}: of {requests} requests the brute-force search found {} with margins, the \
+         composer made {}",
+        found.get(),
+        composed.get()
+    );
+    (requests, composed.get(), found.get())
+}
+
+#[test]
+fn external_is_impossible_only_where_no_pose_exists() {
+    let (_, _, found) = impossible_only_where_nothing_exists(ShotType::External, 0.5..6.0, 40);
+    assert!(found > 0, "the search found nothing to compare with");
+}
+
+#[test]
+fn external_above_is_impossible_only_where_no_pose_exists() {
+    let (_, _, found) = impossible_only_where_nothing_exists(ShotType::ExternalAbove, 1.0..3.0, 40);
+    assert!(found > 0, "the search found nothing to compare with");
+}
+
+#[test]
+fn external_frames_both_eye_points() {
+    let (requests, impossible, _) = over_shoulder_in_frame(ShotType::External);
+    assert!(f64::from(impossible) <= 0.35 * f64::from(requests));
+}
+
+#[test]
+fn external_above_frames_both_eye_points() {
+    let (requests, impossible, _) = over_shoulder_in_frame(ShotType::ExternalAbove);
+    assert!(f64::from(impossible) <= 0.9 * f64::from(requests));
 }
 
 #[test]
@@ -400,16 +641,20 @@ fn internal() {
     });
 }
 
+// The failure bounds of the over-the-shoulder types are loose because most of these scenes
+// (people up to 12 m apart, on stages up to 0.8 m higher) admit no pose that frames both eye
+// points: `*_is_impossible_only_where_no_pose_exists` checks the composer's refusals against a
+// brute-force search instead.
 #[test]
 fn external() {
-    run_type(ShotType::External, 0.30, |s, p, l, shot| {
+    run_type(ShotType::External, 0.45, |s, p, l, shot| {
         check_over_shoulder(s, p, l, shot, ShotType::External)
     });
 }
 
 #[test]
 fn external_above() {
-    run_type(ShotType::ExternalAbove, 0.25, |s, p, l, shot| {
+    run_type(ShotType::ExternalAbove, 0.95, |s, p, l, shot| {
         check_over_shoulder(s, p, l, shot, ShotType::ExternalAbove)
     });
 }

@@ -103,12 +103,37 @@ pub struct ShotSpec {
     pub theta_deg: f64,
     /// Pitch of the camera, degrees; negative looks down.
     pub phi_deg: f64,
+    /// Over-the-shoulder shots: the pitches `[lowest, highest]` (degrees, holding `phi_deg`) the
+    /// composition may turn to when no camera at `phi_deg` frames both subjects. Absent: the
+    /// pitch is `phi_deg` alone.
+    #[serde(default)]
+    pub phi_range_deg: Option<[f64; 2]>,
     /// Screen point of the framed eye point, for a subject facing screen right (x is mirrored
     /// to `1 - x` when lead room or the other subject's side asks for it).
     pub target: [f64; 2],
     /// Over-the-shoulder shots: the other subject's screen x, on the far side of the frame.
     #[serde(default)]
     pub other_target_x: Option<f64>,
+    /// Over-the-shoulder shots: the screen y range `[top, bottom]` the other subject's eye point
+    /// must fall in. Absent: anywhere `framing.frame_margin` inside the top and bottom edges.
+    #[serde(default)]
+    pub other_y_range: Option<[f64; 2]>,
+}
+
+impl ShotSpec {
+    /// The pitches the composition may use, `[lowest, highest]`, degrees.
+    pub fn phi_bounds_deg(&self) -> [f64; 2] {
+        self.phi_range_deg.unwrap_or([self.phi_deg; 2])
+    }
+
+    /// Over-the-shoulder shots: where the other subject's eye point may be, `([left, right],
+    /// [top, bottom])` in screen coordinates: its x (which the composition puts exactly on
+    /// `other_target_x`) and its y, each `frame_margin` inside the edges unless `other_y_range`
+    /// says otherwise.
+    pub fn other_window(&self, rules: &FramingRules) -> ([f64; 2], [f64; 2]) {
+        let m = rules.frame_margin;
+        ([m, 1.0 - m], self.other_y_range.unwrap_or([m, 1.0 - m]))
+    }
 }
 
 /// Heads visible below the eye line for each shot size.
@@ -135,7 +160,8 @@ impl Distances {
 #[serde(deny_unknown_fields)]
 pub struct FramingRules {
     /// Two-subject shots move back (uncropped) until each eye point is at least this fraction of
-    /// the frame width inside the side edges.
+    /// the frame width inside the side edges; over-the-shoulder shots keep the other subject's
+    /// eye point at least this fraction of the frame inside every edge.
     pub frame_margin: f64,
     /// Warn when the crop keeps less than this linear fraction of the sensor's resolution.
     pub warn_resolution_below: f64,
@@ -171,6 +197,19 @@ fn check(field: FieldPath, value: f64, ok: bool, expected: &str) -> Result<(), I
     } else {
         Err(bad(field, format!("must be {expected}, got {value}")))
     }
+}
+
+/// Both ends of a `[a, b]` field pass `ok`.
+fn check_pair(
+    field: &FieldPath,
+    pair: [f64; 2],
+    ok: impl Fn(f64) -> bool,
+    expected: &str,
+) -> Result<(), InvalidField> {
+    for (i, v) in pair.into_iter().enumerate() {
+        check(field.clone().index(i), v, ok(v), expected)?;
+    }
+    Ok(())
 }
 
 impl ShotLibrary {
@@ -217,7 +256,7 @@ impl ShotLibrary {
             "a finite number of metres",
         )?;
         for (i, spec) in self.shots.iter().enumerate() {
-            spec.validate(FieldPath::default().key("shots").index(i))?;
+            spec.validate(FieldPath::default().key("shots").index(i), &self.framing)?;
             if let Some(j) = self.shots[..i].iter().position(|s| s.shot == spec.shot) {
                 return Err(bad(
                     FieldPath::default().key("shots").index(i).key("type"),
@@ -241,7 +280,7 @@ impl ShotLibrary {
 }
 
 impl ShotSpec {
-    fn validate(&self, at: FieldPath) -> Result<(), InvalidField> {
+    fn validate(&self, at: FieldPath, rules: &FramingRules) -> Result<(), InvalidField> {
         check(
             at.clone().key("theta_deg"),
             self.theta_deg,
@@ -268,34 +307,82 @@ impl ShotSpec {
             self.target[1] < 1.0,
             "above the bottom edge",
         )?;
-        match (self.frame, self.other_target_x) {
-            (Frame::OverShoulder, None) => {
-                return Err(bad(
-                    at.key("other_target_x"),
-                    "is required for over-shoulder shots",
-                ));
+        if self.frame == Frame::OverShoulder {
+            self.validate_over_shoulder(&at, rules)?;
+        } else {
+            for (key, given) in [
+                ("other_target_x", self.other_target_x.is_some()),
+                ("phi_range_deg", self.phi_range_deg.is_some()),
+                ("other_y_range", self.other_y_range.is_some()),
+            ] {
+                if given {
+                    return Err(bad(at.key(key), "only applies to over-shoulder shots"));
+                }
             }
-            (Frame::OverShoulder, Some(x)) => {
-                check(
-                    at.clone().key("other_target_x"),
-                    x,
-                    x > 0.0 && x < 1.0 && (x - 0.5) * (self.target[0] - 0.5) < 0.0,
-                    "inside the frame, on the other side of the centre from target[0]",
-                )?;
-            }
-            (_, Some(_)) => {
-                return Err(bad(
-                    at.key("other_target_x"),
-                    "only applies to over-shoulder shots",
-                ));
-            }
-            (_, None) => {}
         }
         if self.frame == Frame::Both && self.theta_from != ThetaFrom::LineNormal {
             return Err(bad(
                 at.key("theta_from"),
                 "two-subject shots measure theta from the line-normal",
             ));
+        }
+        Ok(())
+    }
+
+    /// The fields only over-the-shoulder shots have.
+    fn validate_over_shoulder(
+        &self,
+        at: &FieldPath,
+        rules: &FramingRules,
+    ) -> Result<(), InvalidField> {
+        let Some(x) = self.other_target_x else {
+            return Err(bad(
+                at.clone().key("other_target_x"),
+                "is required for over-shoulder shots",
+            ));
+        };
+        // The other subject's eye point keeps the frame margin: a target outside it could never
+        // be composed.
+        let m = rules.frame_margin;
+        check(
+            at.clone().key("other_target_x"),
+            x,
+            x >= m && x <= 1.0 - m && (x - 0.5) * (self.target[0] - 0.5) < 0.0,
+            &format!(
+                "inside the frame margin [{m}, {}] (framing.frame_margin), on the other side of \
+                 the centre from target[0]",
+                1.0 - m
+            ),
+        )?;
+        if let Some(range) = self.phi_range_deg {
+            let field = at.clone().key("phi_range_deg");
+            check_pair(&field, range, |v| v.abs() < 89.0, "in (-89, 89) degrees")?;
+            let [low, high] = range;
+            if !(low <= self.phi_deg && self.phi_deg <= high) {
+                return Err(bad(
+                    field,
+                    format!(
+                        "must be [lowest, highest] holding phi_deg = {}, got [{low}, {high}]",
+                        self.phi_deg
+                    ),
+                ));
+            }
+        }
+        if let Some(range) = self.other_y_range {
+            let field = at.clone().key("other_y_range");
+            check_pair(
+                &field,
+                range,
+                |v| (0.0..=1.0).contains(&v),
+                "inside the frame, in [0, 1]",
+            )?;
+            let [top, bottom] = range;
+            if top >= bottom {
+                return Err(bad(
+                    field,
+                    format!("must be [top, bottom] with top < bottom, got [{top}, {bottom}]"),
+                ));
+            }
         }
         Ok(())
     }

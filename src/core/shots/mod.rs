@@ -21,7 +21,7 @@ use crate::core::geometry::{
     LineOfAction, Side, Vec3, horizontal_unit, rotate_about_up, signed_angle_about_up, up,
 };
 use crate::core::model::{CameraPose, Scene, Subject};
-use crate::core::projection::CameraBasis;
+use crate::core::projection::{CameraBasis, Projector};
 
 pub use diagnostics::{Crop, Shot, ShotWarning, SubjectView};
 pub use library::{
@@ -368,7 +368,8 @@ impl Setting<'_> {
         Err(self.cannot_make_safe("no safe position along the viewing axis".into()))
     }
 
-    /// External shots: the exact two-point composition, searched over depth with the crop.
+    /// External shots: the exact two-point composition, searched over depth with the crop, at
+    /// the shot's pitch or else the nearest pitch of its range that frames both subjects.
     fn compose_over_shoulder(&self) -> Result<Composed, ShotError> {
         let (p, o) = self.primary.expect("over-shoulder shots have a primary");
         let (primary_eye, other_eye) = (self.subject(p).position_m, self.subject(o).position_m);
@@ -392,6 +393,7 @@ impl Setting<'_> {
             other_eye_m: other_eye,
             primary_target: (x1, ty),
             other_x: x2,
+            other_window: self.spec.other_window(self.rules),
             pitch_rad: self.spec.phi_deg.to_radians(),
             aspect: self.aspect(),
             tan_half_h_max: self.tan_half_h_max,
@@ -402,21 +404,32 @@ impl Setting<'_> {
             preferred_bearing: bearing,
         };
         let max_depth = problem.desired_depth_m / self.rules.min_resolution;
-        let pose = problem.solve(max_depth).map_err(|why| {
-            let reason = format!(
-                "no camera up to {max_depth:.1} m from {} (a crop to {:.0}% of the frame width) \
-                 frames {} at ({x1:.3}, {ty:.3}) with {} at x = {x2:.3}: {}",
-                self.subject(p).name,
-                100.0 * self.rules.min_resolution,
-                self.subject(p).name,
-                self.subject(o).name,
-                why.describe()
-            );
-            match why {
-                over_shoulder::Rejection::Unsafe => self.cannot_make_safe(reason),
-                _ => self.cannot_compose(reason),
-            }
-        })?;
+        let bounds = self.spec.phi_bounds_deg();
+        let pitches = over_shoulder::pitch_candidates_rad(self.spec.phi_deg, bounds);
+        let pose = problem
+            .solve_at_pitches(&pitches, max_depth)
+            .map_err(|why| {
+                let pitches = if bounds[0] == bounds[1] {
+                    format!("at pitch {:.1}°", bounds[0])
+                } else {
+                    format!("at any pitch from {:.1}° to {:.1}°", bounds[0], bounds[1])
+                };
+                let [top, bottom] = problem.other_window.1;
+                let reason = format!(
+                    "no camera up to {max_depth:.1} m from {} (a crop to {:.0}% of the frame \
+                     width) {pitches} frames {} at ({x1:.3}, {ty:.3}) with {} at x = {x2:.3} and \
+                     y in [{top:.3}, {bottom:.3}]: {}",
+                    self.subject(p).name,
+                    100.0 * self.rules.min_resolution,
+                    self.subject(p).name,
+                    self.subject(o).name,
+                    why.describe()
+                );
+                match why {
+                    over_shoulder::Rejection::Unsafe => self.cannot_make_safe(reason),
+                    _ => self.cannot_compose(reason),
+                }
+            })?;
         Ok(Composed {
             basis: pose.basis,
             look_from_m: pose.look_from_m,
@@ -428,7 +441,8 @@ impl Setting<'_> {
         })
     }
 
-    /// The last word on every pose: outside every sphere and on the session side.
+    /// The last word on every pose: outside every sphere, on the session side, and (over the
+    /// shoulder) with both eye points in the frame.
     fn verify(&self, c: &Composed) -> Result<(), ShotError> {
         let clearance = min_clearance_m(&c.look_from_m, &self.spheres);
         if clearance.is_nan() || clearance < 0.0 {
@@ -443,6 +457,21 @@ impl Setting<'_> {
                 self.side.crossed().as_i8(),
                 self.side.as_i8()
             )));
+        }
+        if self.spec.frame == Frame::OverShoulder {
+            let projector =
+                Projector::from_basis(c.look_from_m, c.basis, c.tan_half_h, self.aspect());
+            for s in &self.scene.subjects {
+                if !projector
+                    .project(&s.position_m)
+                    .is_some_and(|e| e.in_frame())
+                {
+                    return Err(self.cannot_compose(format!(
+                        "{}'s eye point would be out of the frame",
+                        s.name
+                    )));
+                }
+            }
         }
         Ok(())
     }

@@ -13,8 +13,16 @@
 //! so `psi = asin(K / R) - delta` or `pi - asin(K / R) - delta` with `R = |(A, B)|`,
 //! `delta = atan2(B, A)`. The subject's size is kept by the crop `t_h z = const`; the depth is
 //! then searched upward from the desired one until a solution puts the camera behind the other
-//! subject, on the session side and outside every safety sphere, and the boundary is found by
-//! bisection, so the composition is exact at the pose returned.
+//! subject with the other's eye point inside the frame (by a margin, every edge), on the session
+//! side and outside every safety sphere, and the boundary is found by bisection, so the
+//! composition is exact at the pose returned.
+//!
+//! The yaw only fixes the other subject's screen x; its screen y follows from the pitch and the
+//! depth. Looking down, the crop that holds the primary's size shows a frame only a few heads
+//! tall at the primary, and the other subject, metres nearer the camera, sits far below it at any
+//! depth once `s sin(phi)` (the separation across the optical axis) outgrows that frame: then no
+//! depth works and only a shallower pitch does. [`pitch_candidates_rad`] gives the pitches to
+//! try, nearest the shot's own first.
 
 use crate::core::geometry::{LineOfAction, Side, Vec3, horizontal_unit};
 use crate::core::projection::{CameraBasis, Projector};
@@ -29,6 +37,8 @@ pub struct TwoPointProblem<'a> {
     pub primary_target: (f64, f64),
     /// Screen x of the other subject's eye point.
     pub other_x: f64,
+    /// Where the other subject's eye point must be on screen: `([left, right], [top, bottom])`.
+    pub other_window: ([f64; 2], [f64; 2]),
     pub pitch_rad: f64,
     pub aspect: f64,
     /// `tan(alpha_max / 2)`.
@@ -52,13 +62,16 @@ pub struct TwoPointPose {
     pub depth_m: f64,
 }
 
-/// Why no pose exists at one depth; the search reports the reason seen at the desired depth.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Why a candidate pose fails, in the order of the checks: a later variant got further. A search
+/// that finds nothing reports the furthest any candidate got, the closest it came to a shot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Rejection {
     /// The two screen targets are further apart than the subjects can appear from any yaw.
     NoYaw,
     /// The other subject is behind the camera or beyond the primary.
     OtherNotBetween,
+    /// The other subject's eye point would be outside its window (the frame less its margin).
+    OtherOutOfFrame,
     /// The camera would be on the wrong side of the line of action.
     WrongSide,
     /// The camera would be inside a safety sphere.
@@ -73,6 +86,9 @@ impl Rejection {
             }
             Rejection::OtherNotBetween => {
                 "the other subject would not stand between the camera and the primary"
+            }
+            Rejection::OtherOutOfFrame => {
+                "the other subject's eye point would fall outside its part of the frame"
             }
             Rejection::WrongSide => "the camera would cross the line of action",
             Rejection::Unsafe => "the camera would be inside a safety sphere",
@@ -124,22 +140,30 @@ impl TwoPointProblem<'_> {
                 self.aspect,
                 depth_m,
             );
-            let other_depth = Projector::from_basis(c, basis, th, self.aspect)
-                .camera_coords(&self.other_eye_m)
-                .z;
+            let projector = Projector::from_basis(c, basis, th, self.aspect);
+            let other_depth = projector.camera_coords(&self.other_eye_m).z;
             // In front of the camera by a real margin: as the other's depth goes to zero its
             // screen position goes singular, and a pose found there frames nothing.
             let other_distance = (self.other_eye_m - c).norm();
             if !(other_depth > 0.1 * other_distance && other_depth < depth_m) {
-                why = Rejection::OtherNotBetween;
+                why = why.max(Rejection::OtherNotBetween);
+                continue;
+            }
+            // The yaw put its x on target; its y is whatever pitch and depth make it.
+            let ([left, right], [top, bottom]) = self.other_window;
+            if !projector
+                .project(&self.other_eye_m)
+                .is_some_and(|s| (left..=right).contains(&s.x) && (top..=bottom).contains(&s.y))
+            {
+                why = why.max(Rejection::OtherOutOfFrame);
                 continue;
             }
             if self.line.signed_offset_m(&c) * self.side.sign() <= 0.0 {
-                why = Rejection::WrongSide;
+                why = why.max(Rejection::WrongSide);
                 continue;
             }
             if min_clearance_m(&c, self.spheres) < SAFETY_MARGIN_M {
-                why = Rejection::Unsafe;
+                why = why.max(Rejection::Unsafe);
                 continue;
             }
             let score = horizontal_unit(&(c - self.primary_eye_m))
@@ -158,30 +182,79 @@ impl TwoPointProblem<'_> {
     }
 
     /// The valid pose of smallest depth in `[desired, max_depth]`, found on a geometric grid
-    /// (0.5 % steps) and refined by bisection to 1e-9 relative; or why even `max_depth` fails.
+    /// (0.5 % steps) and refined by bisection to 1e-9 relative; or the furthest rejection seen.
     pub fn solve(&self, max_depth_m: f64) -> Result<TwoPointPose, Rejection> {
-        if let Ok(p) = self.pose_at(self.desired_depth_m) {
-            return Ok(p);
-        }
+        let mut furthest = match self.pose_at(self.desired_depth_m) {
+            Ok(p) => return Ok(p),
+            Err(why) => why,
+        };
         let mut lo = self.desired_depth_m;
         while lo < max_depth_m {
             let hi = (lo * 1.005).min(max_depth_m);
-            if let Ok(mut best) = self.pose_at(hi) {
-                let (mut a, mut b) = (lo, hi);
-                while (b - a) > 1e-9 * b {
-                    let mid = 0.5 * (a + b);
-                    match self.pose_at(mid) {
-                        Ok(p) => {
-                            best = p;
-                            b = mid;
-                        }
-                        Err(_) => a = mid,
-                    }
-                }
-                return Ok(best);
+            match self.pose_at(hi) {
+                Ok(best) => return Ok(self.bisect(lo, hi, best)),
+                Err(why) => furthest = furthest.max(why),
             }
             lo = hi;
         }
-        self.pose_at(max_depth_m)
+        Err(furthest)
     }
+
+    /// The valid pose nearest `lo` (invalid) in `(lo, hi]`, given the valid `best` at `hi`.
+    fn bisect(&self, lo: f64, hi: f64, mut best: TwoPointPose) -> TwoPointPose {
+        let (mut a, mut b) = (lo, hi);
+        while (b - a) > 1e-9 * b {
+            let mid = 0.5 * (a + b);
+            match self.pose_at(mid) {
+                Ok(p) => {
+                    best = p;
+                    b = mid;
+                }
+                Err(_) => a = mid,
+            }
+        }
+        best
+    }
+
+    /// [`TwoPointProblem::solve`] at each of `pitches_rad` in turn (this problem's own pitch is
+    /// ignored): the first pose found, or the furthest rejection over every pitch.
+    pub fn solve_at_pitches(
+        &self,
+        pitches_rad: &[f64],
+        max_depth_m: f64,
+    ) -> Result<TwoPointPose, Rejection> {
+        let mut furthest = Rejection::NoYaw;
+        for &pitch_rad in pitches_rad {
+            let at_pitch = TwoPointProblem { pitch_rad, ..*self };
+            match at_pitch.solve(max_depth_m) {
+                Ok(pose) => return Ok(pose),
+                Err(why) => furthest = furthest.max(why),
+            }
+        }
+        Err(furthest)
+    }
+}
+
+/// Pitch search step, degrees: when the shot's own pitch frames no pose, the pitches of its range
+/// are tried on this grid, nearest the shot's pitch first.
+pub const PITCH_STEP_DEG: f64 = 5.0;
+
+/// The pitches to try, radians: `nominal` and the bounds `[low, high]` (which hold it), and the
+/// grid `nominal +- k PITCH_STEP_DEG` between them, nearest `nominal` first, the shallower of two
+/// equally near first.
+pub fn pitch_candidates_rad(nominal_deg: f64, [low_deg, high_deg]: [f64; 2]) -> Vec<f64> {
+    let below = ((nominal_deg - low_deg) / PITCH_STEP_DEG).floor() as i64;
+    let above = ((high_deg - nominal_deg) / PITCH_STEP_DEG).floor() as i64;
+    let mut out: Vec<f64> = (-below..=above)
+        .map(|k| nominal_deg + k as f64 * PITCH_STEP_DEG)
+        .chain([low_deg, high_deg])
+        .collect();
+    out.sort_by(|a, b| {
+        let key = |p: &f64| ((p - nominal_deg).abs(), p.abs());
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    out.dedup();
+    out.into_iter().map(f64::to_radians).collect()
 }
