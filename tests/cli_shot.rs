@@ -285,7 +285,35 @@ fn check_shot(v: &Value, shot: &str, primary: Option<&str>) {
                 (x - third).abs() < SCREEN_TOL && (y - 1.0 / 3.0).abs() < SCREEN_TOL,
                 "{shot} of {name}: eyes at ({x}, {y}), expected ({third}, 1/3)"
             );
+            if shot != "internal" {
+                let other = if name == "Ana" { LEO } else { ANA };
+                check_other_in_frame(shot, from, at, fov, (x, y), other);
+            }
         }
+    }
+}
+
+/// Over the shoulder (issue 14 point 5): the other subject's eye point is inside the frame, in
+/// the opposite half, and from above below the primary's.
+fn check_other_in_frame(
+    shot: &str,
+    from: [f64; 3],
+    at: [f64; 3],
+    fov: f64,
+    (px, py): (f64, f64),
+    other: [f64; 3],
+) {
+    let (ox, oy) = project(from, at, fov, other);
+    assert!(
+        (0.0..=1.0).contains(&ox) && (0.0..=1.0).contains(&oy),
+        "{shot}: the other subject's eyes at ({ox}, {oy}), out of frame"
+    );
+    assert!((ox - 0.5) * (px - 0.5) < 0.0, "{shot}: ({ox}, {oy})");
+    if shot == "external-above" {
+        assert!(
+            oy > py,
+            "{shot}: the other subject's eyes at y {oy} above {py}"
+        );
     }
 }
 
@@ -607,5 +635,94 @@ fn the_table_subcommand_prints_a_table_of_every_shot() {
             .count();
         let expected = if SINGLE.contains(&shot) { 2 } else { 1 };
         assert_eq!(rows, expected, "rows of {shot} in\n{stdout}");
+    }
+}
+
+/// The graduation's subjects, restated (checked against the file below).
+const DEAN: [f64; 3] = [0.0, 0.0, 2.52];
+const GRADUATE: [f64; 3] = [1.1, 0.0, 1.92];
+const GRADUATION: &str = "assets/scenes/graduation.toml";
+
+#[test]
+fn external_above_turns_its_pitch_where_its_own_cannot_frame_both() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(GRADUATION)).unwrap();
+    assert!(
+        doc.contains("position = [0.0, 0.0, 2.52]") && doc.contains("position = [1.1, 0.0, 1.92]")
+    );
+    assert!(doc.contains("fov_max_deg = 64.4") && doc.contains("aspect = 1.7777778"));
+    let args = [
+        "--scene",
+        GRADUATION,
+        "--shot",
+        "external-above",
+        "--primary",
+        "Graduate",
+    ];
+    // The graduate, with the dean 0.6 m higher on the stage: at -40 degrees the dean's eyes are
+    // not below the graduate's, so the bundled range turns the camera steeper.
+    let v = shot_json(&args);
+    let pitch = v["pitch_deg"].as_f64().unwrap();
+    assert!(
+        (-55.0..=-25.0).contains(&pitch) && (pitch + 40.0).abs() > 1.0,
+        "pitch {pitch}"
+    );
+    let (from, at) = (vec3(&v, "look_from"), vec3(&v, "look_at"));
+    let fov = v["fov_deg"].as_f64().unwrap();
+    assert!(fov <= 64.4);
+    let (gx, gy) = project(from, at, fov, GRADUATE);
+    assert!((gx - 2.0 / 3.0).abs() < SCREEN_TOL && (gy - 1.0 / 3.0).abs() < SCREEN_TOL);
+    check_other_in_frame("external-above", from, at, fov, (gx, gy), DEAN);
+
+    // A library without the range (files written before it existed still load) keeps -40
+    // degrees, where nothing frames both: exit 3 with the reason, never a pose with the dean
+    // out of frame.
+    let dir = TempDir::new("cli_shot", "no_pitch_range");
+    let library =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/shots.toml"))
+            .unwrap();
+    let fixed: String = library
+        .lines()
+        .filter(|l| !l.starts_with("phi_range_deg"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let path = dir.write("shots.toml", &fixed);
+    let out = cinepilot(&[&["--shots", path_str(&path), "shot"][..], &args[..]].concat());
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out.stderr));
+    let v: Value = serde_json::from_str(text(&out.stdout).trim()).unwrap();
+    assert!(v.get("look_from").is_none(), "{v}");
+    assert_mentions(
+        v["error"].as_str().unwrap(),
+        &["at pitch -40.0°", "Dean", "outside its part of the frame"],
+    );
+}
+
+#[test]
+fn external_above_of_people_far_apart_exits_3_with_the_reason() {
+    // Playing catch 8 m apart: from above, no pitch of the range frames the other player.
+    for primary in ["Sam", "Jo"] {
+        let out = cinepilot(&[
+            "shot",
+            "--scene",
+            "assets/scenes/playing-catch.toml",
+            "--shot",
+            "external-above",
+            "--primary",
+            primary,
+        ]);
+        let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
+        assert_eq!(out.status.code(), Some(3), "{stdout} {stderr}");
+        let v: Value = serde_json::from_str(stdout.trim()).unwrap();
+        assert!(v.get("look_from").is_none(), "{v}");
+        let error = v["error"].as_str().unwrap();
+        assert_mentions(
+            error,
+            &[
+                "at any pitch from -55.0° to -25.0°",
+                "y in [0.333, 0.920]",
+                "outside its part of the frame",
+            ],
+        );
+        assert_mentions(&stderr, &["error:", error]);
     }
 }

@@ -16,6 +16,8 @@ mod diagnostics;
 pub mod library;
 pub mod over_shoulder;
 pub mod place;
+#[cfg(test)]
+mod tests;
 
 use crate::core::geometry::{
     LineOfAction, Side, Vec3, horizontal_unit, rotate_about_up, signed_angle_about_up, up,

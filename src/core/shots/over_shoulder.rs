@@ -241,7 +241,7 @@ pub const PITCH_STEP_DEG: f64 = 5.0;
 
 /// The pitches to try, radians: `nominal` and the bounds `[low, high]` (which hold it), and the
 /// grid `nominal +- k PITCH_STEP_DEG` between them, nearest `nominal` first, the shallower of two
-/// equally near first.
+/// equally near first (the downward one of two equally shallow).
 pub fn pitch_candidates_rad(nominal_deg: f64, [low_deg, high_deg]: [f64; 2]) -> Vec<f64> {
     let below = ((nominal_deg - low_deg) / PITCH_STEP_DEG).floor() as i64;
     let above = ((high_deg - nominal_deg) / PITCH_STEP_DEG).floor() as i64;
@@ -250,7 +250,7 @@ pub fn pitch_candidates_rad(nominal_deg: f64, [low_deg, high_deg]: [f64; 2]) -> 
         .chain([low_deg, high_deg])
         .collect();
     out.sort_by(|a, b| {
-        let key = |p: &f64| ((p - nominal_deg).abs(), p.abs());
+        let key = |p: &f64| ((p - nominal_deg).abs(), p.abs(), *p);
         key(a)
             .partial_cmp(&key(b))
             .unwrap_or(std::cmp::Ordering::Equal)
