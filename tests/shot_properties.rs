@@ -195,6 +195,18 @@ fn near(a: f64, b: f64) -> bool {
     (a - b).abs() <= 0.005
 }
 
+/// The shot, or `None` for a refusal that gives its reason; any other error fails the case.
+fn composed_or_refused(result: Result<Shot, ShotError>) -> Result<Option<Shot>, TestCaseError> {
+    match result {
+        Ok(shot) => Ok(Some(shot)),
+        Err(ShotError::CannotCompose { reason, .. } | ShotError::CannotMakeSafe { reason, .. }) => {
+            ensure(!reason.is_empty(), || "an error without a reason".into())?;
+            Ok(None)
+        }
+        Err(e) => Err(TestCaseError::fail(format!("unexpected error {e}"))),
+    }
+}
+
 /// Run `check` on CASES random scenes for `shot`; bound the share of scenes with no shot.
 fn run_type(
     shot_type: ShotType,
@@ -215,20 +227,15 @@ fn run_type(
                 primary: Some(primary),
                 side: None,
             };
-            match compose(&scene, &library, &request) {
-                Ok(shot) => {
+            match composed_or_refused(compose(&scene, &library, &request))? {
+                Some(shot) => {
                     check_common(&shot, &scene, &library)?;
                     check(&scene, primary, &library, &shot)
                 }
-                Err(
-                    ShotError::CannotCompose { reason, .. }
-                    | ShotError::CannotMakeSafe { reason, .. },
-                ) => {
-                    ensure(!reason.is_empty(), || "an error without a reason".into())?;
+                None => {
                     failures.set(failures.get() + 1);
                     Ok(())
                 }
-                Err(e) => Err(TestCaseError::fail(format!("unexpected error {e}"))),
             }
         })
         .unwrap();
@@ -419,8 +426,8 @@ fn over_shoulder_in_frame(shot_type: ShotType) -> (u32, u32, f64) {
                         primary: Some(primary),
                         side: Some(side),
                     };
-                    match compose(&scene, &library, &request) {
-                        Ok(shot) => {
+                    match composed_or_refused(compose(&scene, &library, &request))? {
+                        Some(shot) => {
                             check_over_shoulder(&scene, primary, &library, &shot, shot_type)?;
                             let offset = (shot.pose.look_from_m - scene.subjects[0].position_m)
                                 .dot(&line_normal(&scene));
@@ -429,14 +436,7 @@ fn over_shoulder_in_frame(shot_type: ShotType) -> (u32, u32, f64) {
                             })?;
                             min_offset_m.set(min_offset_m.get().min(offset.abs()));
                         }
-                        Err(
-                            ShotError::CannotCompose { reason, .. }
-                            | ShotError::CannotMakeSafe { reason, .. },
-                        ) => {
-                            ensure(!reason.is_empty(), || "an error without a reason".into())?;
-                            impossible.set(impossible.get() + 1);
-                        }
-                        Err(e) => return Err(TestCaseError::fail(format!("unexpected error {e}"))),
+                        None => impossible.set(impossible.get() + 1),
                     }
                 }
             }

@@ -3,9 +3,11 @@
 //!
 //! Owns the composition rules: rule of thirds and lead room, shot sizes in heads, the line of
 //! action and session side, the safety push-back with crop compensation, and the exact
-//! two-point composition of over-the-shoulder shots. The parameters of each shot type come from
-//! a [`ShotLibrary`] (data, `assets/shots.toml`). A shot that cannot be made safe is an error,
-//! never an unsafe pose: every returned pose is checked against every safety sphere.
+//! two-point composition of over-the-shoulder shots with both eye points in the frame (searching
+//! the pitch within the shot's range). The parameters of each shot type come from a
+//! [`ShotLibrary`] (data, `assets/shots.toml`). A shot that cannot be made safe is an error,
+//! never an unsafe pose: every returned pose is checked against every safety sphere, and an
+//! over-the-shoulder pose against the frame.
 //!
 //! Composition, for a camera of yaw from `theta` and pitch `phi`: the framed point `E` (the
 //! primary's eye point, or the mean of both eye points) goes to screen target `(x, y)` at depth

@@ -1,7 +1,8 @@
 //! Exact two-point composition for over-the-shoulder (external) shots.
 //!
 //! Owns the closed-form yaw that puts the primary's eye point `E_p` at screen `(x1, y1)` with
-//! depth `z` AND the other subject's eye point `E_o` at screen `x2`, for a given pitch and crop —
+//! depth `z` AND the other subject's eye point `E_o` at screen `x2`, for a given pitch and crop,
+//! and the search over depth and pitch for a pose that keeps `E_o` inside its window —
 //! the no-roll slice of Lino & Christie's toric space (2012, 2015). With the basis of yaw `psi`
 //! and the camera placed for `E_p` (see `place`), `E_o` has camera coordinates
 //! `x_o = D.r + (2x1-1) t_h z`, `z_o = D.f + z` with `D = E_o - E_p`, and `x_o = (2x2-1) t_h z_o`
@@ -13,16 +14,17 @@
 //! so `psi = asin(K / R) - delta` or `pi - asin(K / R) - delta` with `R = |(A, B)|`,
 //! `delta = atan2(B, A)`. The subject's size is kept by the crop `t_h z = const`; the depth is
 //! then searched upward from the desired one until a solution puts the camera behind the other
-//! subject with the other's eye point inside the frame (by a margin, every edge), on the session
-//! side and outside every safety sphere, and the boundary is found by bisection, so the
+//! subject with the other's eye point inside its window (the frame less a margin, or the shot's
+//! own range of y), on the session side and outside every safety sphere, and the boundary is found by bisection, so the
 //! composition is exact at the pose returned.
 //!
 //! The yaw only fixes the other subject's screen x; its screen y follows from the pitch and the
 //! depth. Looking down, the crop that holds the primary's size shows a frame only a few heads
 //! tall at the primary, and the other subject, metres nearer the camera, sits far below it at any
 //! depth once `s sin(phi)` (the separation across the optical axis) outgrows that frame: then no
-//! depth works and only a shallower pitch does. [`pitch_candidates_rad`] gives the pitches to
-//! try, nearest the shot's own first.
+//! depth works and only a shallower pitch does (a steeper one, when the other stands higher).
+//! [`pitch_candidates_rad`] gives the pitches of the shot's range to try, nearest its own first,
+//! and [`TwoPointProblem::solve_at_pitches`] takes the first that has a pose.
 
 use crate::core::geometry::{LineOfAction, Side, Vec3, horizontal_unit};
 use crate::core::projection::{CameraBasis, Projector};
