@@ -455,7 +455,9 @@ fn every_shot_pair_of_the_bundled_and_varied_scenes_keeps_its_segments_clear() {
     let scenes: Vec<Scene> = scenes::scenes().into_iter().take(16).collect();
     let (planned, binding) = shot_pairs_keep_every_segment_clear(&scenes);
     println!("{planned} shot pairs planned, {binding} bound by the rule");
-    assert!(planned >= 400, "only {planned} shot pairs planned");
+    // 327 when written: fewer since over-the-shoulder shots must frame both people, which from
+    // above rules out most pairs standing more than about 2 m apart.
+    assert!(planned >= 300, "only {planned} shot pairs planned");
     assert!(binding > 0, "the rule never bound in {planned} shot pairs");
 }
 
