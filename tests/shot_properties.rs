@@ -4,7 +4,8 @@
 //! normative projection (DESIGN section 3), so a wrong composer cannot vouch for itself.
 //! Scenes that admit no safe composition are allowed to fail with a reason, but the failure rate
 //! per type is bounded, so a composer that gives up too easily fails here too; over-the-shoulder
-//! refusals are also checked against a brute-force search for a pose (`support/over_shoulder_oracle.rs`).
+//! refusals are also checked against a brute-force search for a pose
+//! (`support/over_shoulder_oracle.rs`).
 
 use std::cell::Cell;
 use std::ops::Range;
@@ -45,7 +46,8 @@ fn scenes_apart(separation_m: Range<f64>) -> impl Strategy<Value = (Scene, usize
     );
     (
         (-20.0f64..20.0, -20.0f64..20.0, 0.0f64..1.5), // A's ground position, stage height
-        (separation_m, 0.0f64..std::f64::consts::TAU, -0.8f64..0.8), // separation, bearing, height step
+        // separation, bearing, height step
+        (separation_m, 0.0f64..std::f64::consts::TAU, -0.8f64..0.8),
         subject.clone(),
         subject,
         (

@@ -15,8 +15,8 @@
 //! `delta = atan2(B, A)`. The subject's size is kept by the crop `t_h z = const`; the depth is
 //! then searched upward from the desired one until a solution puts the camera behind the other
 //! subject with the other's eye point inside its window (the frame less a margin, or the shot's
-//! own range of y), on the session side and outside every safety sphere, and the boundary is found by bisection, so the
-//! composition is exact at the pose returned.
+//! own range of y), on the session side and outside every safety sphere, and the boundary is
+//! found by bisection, so the composition is exact at the pose returned.
 //!
 //! The yaw only fixes the other subject's screen x; its screen y follows from the pitch and the
 //! depth. Looking down, the crop that holds the primary's size shows a frame only a few heads
