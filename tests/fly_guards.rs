@@ -20,8 +20,9 @@ use cinepilot::link::{FENCE_HORIZON_S, abort_and_hold, all_of, fence_guard, link
 use flight::{airborne, start_guarded_dash, time_to_slow};
 use standing_piksi::standing_piksi;
 
-/// A dash east at 2 m/s towards a fence 6 m from the base station: the guard sees the breach a
-/// second ahead and stops the stream; braked, the vehicle never reaches the fence.
+/// A dash east at 2 m/s towards a fence 6 m from the base station: the guard sees that BRAKE
+/// from the next tick would stop the vehicle beyond the fence (it runs on about 1.5 s times its
+/// speed) and stops the stream; braked, the vehicle never reaches the fence.
 #[test]
 fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
     let (session, sim) = airborne("udpin:127.0.0.1:0", None);
@@ -33,7 +34,12 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
     };
     let guard = all_of(vec![
         link_guard(session.clone()),
-        fence_guard(session.clone(), fence.clone(), FENCE_HORIZON_S),
+        fence_guard(
+            session.clone(),
+            fence.clone(),
+            FENCE_HORIZON_S,
+            cinepilot::sim::solo::solo_profile().link,
+        ),
     ]);
     let stream = start_guarded_dash(&session, &sim, 10.0, Some(guard));
     let mut farthest = 0.0f64;
@@ -46,10 +52,14 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
         .stopped
         .clone()
         .expect("the guard stopped the stream");
-    assert!(reason.contains("geofence: in"), "{reason}");
+    assert!(
+        reason.contains("geofence: braking in 1.0 s would stop the vehicle"),
+        "{reason}"
+    );
     assert!(report.sent < report.planned, "{report:?}");
     abort_and_hold(&session, None, Duration::from_secs(5)).expect("BRAKE confirmed");
-    time_to_slow(&sim, 0.2, Duration::from_secs(3)).expect("it stops");
+    // BRAKE runs on (a 1.5 s time constant): it stops within several seconds.
+    time_to_slow(&sim, 0.2, Duration::from_secs(8)).expect("it stops");
     std::thread::sleep(Duration::from_millis(500));
     farthest = farthest.max(sim.truth().position_m.xy().norm());
     eprintln!("farthest {farthest} m, fence {} m", fence.max_distance_m);
@@ -58,9 +68,10 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
         "reached {farthest} m, the fence is at {} m",
         fence.max_distance_m
     );
-    // It was stopped near the fence, not at the start: the prediction is a second, not more.
+    // It was stopped short of the fence, not at the start: the prediction is a second and
+    // BRAKE's run from there, not more.
     assert!(
-        farthest > fence.max_distance_m - 3.0,
+        farthest > fence.max_distance_m - 4.0,
         "stopped at {farthest} m, far short of the fence at {} m",
         fence.max_distance_m
     );

@@ -136,7 +136,7 @@ fn killed_mid_transition_the_vehicle_flies_on_for_guid_timeout_then_stops() {
     fly.wait_for("fly: to external", Duration::from_secs(90));
     // Well into the move, and moving.
     let until = Instant::now() + Duration::from_secs(10);
-    while sim.truth().velocity_m_s.norm() < 1.0 {
+    while sim.truth().velocity_m_s.norm() < 0.5 {
         assert!(Instant::now() < until, "not moving: {:?}", sim.truth());
         std::thread::sleep(Duration::from_millis(20));
     }

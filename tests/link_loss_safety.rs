@@ -2,7 +2,10 @@
 //! planned trajectory, ArduCopter 4 carries the last setpoint on for the profile's timeout
 //! (position, velocity and acceleration: `p + v t + a t^2 / 2`) and then stops in a straight line
 //! at the profile's deceleration; that whole excursion must stay outside every subject's safety
-//! sphere. Checked here with the test's own geometry (the drift walked in fine chords, each
+//! sphere. So must abort-and-hold's BRAKE run from any sample: straight on along the velocity
+//! for `|v| (tau_b + |v| / (2 a_l))` (issue 14: ArduCopter's BRAKE decays the speed with a
+//! 1.5 s time constant). Sections 2, 3 and 5 study the link-loss excursion itself and make the
+//! BRAKE run negligible there ([`without_abort`]). Checked here with the test's own geometry (the drift walked in fine chords, each
 //! allowed its largest gap to the arc, and the closest point of each chord and of the stop to
 //! each sphere centre), not the product's:
 //!
@@ -116,7 +119,23 @@ fn excursion_clearance(
     } else {
         q
     };
-    drift.min(segment_distance(&q, &rest, &subject.position_m) - subject.d_min_m)
+    let abort = {
+        let reach_s =
+            link.brake_mode_time_constant_s + v.norm() / (2.0 * link.brake_mode_lean_decel_m_s2);
+        segment_distance(&p, &(p + v * reach_s), &subject.position_m) - subject.d_min_m
+    };
+    drift
+        .min(segment_distance(&q, &rest, &subject.position_m) - subject.d_min_m)
+        .min(abort)
+}
+
+/// The profile with abort-and-hold's BRAKE run too short to matter, so that the link-loss
+/// excursion alone is what the rule keeps.
+fn without_abort(profile: &VehicleProfile) -> VehicleProfile {
+    let mut p = profile.clone();
+    p.link.brake_mode_time_constant_s = 1e-9;
+    p.link.brake_mode_lean_decel_m_s2 = 1e12;
+    p
 }
 
 /// The deepest any sample's excursion reaches into a sphere (negative: the least clearance),
@@ -578,7 +597,7 @@ fn a_fast_move_straight_at_a_subject_is_slowed_until_its_rest_points_clear_the_s
 
 #[test]
 fn a_longer_timeout_or_a_softer_brake_lengthens_a_move_the_rule_binds() {
-    let solo = with_pace(&solo(), 1.0);
+    let solo = without_abort(&with_pace(&solo(), 1.0));
     let (mv, base) = straight_move(&solo);
     let t = |timeout: f64, brake: f64| {
         time_move(&mv, &with_link(&solo, timeout, brake), 50.0)
@@ -658,7 +677,7 @@ fn bundled_move(
 
 #[test]
 fn a_zero_timeout_times_the_bundled_moves_as_the_vehicle_limits_alone_do() {
-    let solo = solo();
+    let solo = without_abort(&solo());
     let library = library();
     let zero = with_link(&solo, 0.0, solo.link.brake_deceleration_m_s2);
     let mut bound_at_one_second = 0;
@@ -691,7 +710,7 @@ fn a_zero_timeout_times_the_bundled_moves_as_the_vehicle_limits_alone_do() {
 
 #[test]
 fn a_zero_timeout_still_keeps_the_braking_segment_clear() {
-    let solo = with_pace(&solo(), 1.0);
+    let solo = without_abort(&with_pace(&solo(), 1.0));
     let zero = with_link(&solo, 0.0, solo.link.brake_deceleration_m_s2);
     let (mv, _) = straight_move(&zero);
     let tt = time_move(&mv, &zero, 50.0).expect("flyable");
@@ -704,7 +723,8 @@ fn a_zero_timeout_still_keeps_the_braking_segment_clear() {
     let nothing = with_link(&solo, 0.0, f64::INFINITY);
     let tt = time_move(&mv, &nothing, 50.0).expect("flyable");
     assert_eq!(tt.samples, before.samples);
-    assert_eq!(usage_of(&tt, Limit::LinkLossRestPoint), 0.0);
+    // (the BRAKE run left is a nanosecond's)
+    assert!(usage_of(&tt, Limit::LinkLossRestPoint) < 1e-6);
 }
 
 // ---- 4. the end is at rest ------------------------------------------------------------------
@@ -764,7 +784,7 @@ fn vec3(v: &serde_json::Value) -> Vec3 {
 
 /// The dance duet's apex to internal: the internal shot's camera stands 1 mm outside Ana's
 /// sphere, and the Solo's 1 s timeout would carry the arriving camera into it, so the rule binds
-/// and says so; with a zero timeout the cinematic yaw rate binds, as before, and the move is
+/// and says so; with a zero timeout (and no BRAKE run) the cinematic yaw rate binds, as before, and the move is
 /// shorter. The printed samples' segments, recomputed from the vehicle file's link values and
 /// the scene's spheres, clear both spheres.
 #[test]
@@ -820,7 +840,13 @@ fn the_command_line_reports_the_rule_as_the_binding_limit() {
 
     let dir = temp_dir::TempDir::new("link_loss_safety", "zero_timeout");
     let text = std::fs::read_to_string(default_vehicle_path()).expect("the vehicle file");
-    let zero = text.replacen("guid_timeout_s = 1.0", "guid_timeout_s = 0.0", 1);
+    let zero = text
+        .replacen("guid_timeout_s = 1.0", "guid_timeout_s = 0.0", 1)
+        .replacen(
+            "brake_mode_time_constant_s = 1.6",
+            "brake_mode_time_constant_s = 0.000001",
+            1,
+        );
     assert_ne!(zero, text);
     let file = dir.write("zero-timeout.toml", &zero);
     let w = planned_json(&[&base[..], &["--vehicle", temp_dir::path_str(&file)]].concat());

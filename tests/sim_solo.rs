@@ -455,48 +455,25 @@ fn arm_and_take_off_to_5_m_with_the_piksi_on_board() {
     assert!(stats.piksi_frames_out > 100 && stats.frames_in >= 3);
 }
 
-#[test]
-fn a_guided_arc_with_acceleration_is_followed_closely() {
-    let (mut gcs, server) = Gcs::fly(|_| {});
-    gcs.take_off(&server, 5.0);
-    let home = GeodeticOrigin {
-        lat_deg: 37.4275,
-        lon_deg: -122.1697,
-        height_m: 30.0,
-    };
-    // 10 m radius at 2 m/s for 7 s, 25 Hz, as SET_POSITION_TARGET_GLOBAL_INT relative to home.
+/// Fly a 10 m radius arc at 2 m/s for 7 s at 25 Hz, each setpoint made by `message` from ENU
+/// position, velocity and acceleration; the RMS distance to the plan after the first 3 s.
+fn arc_rms_m(
+    gcs: &mut Gcs,
+    server: &SoloServer,
+    message: impl Fn(Vec3, Vec3, Vec3) -> MavMessage,
+) -> f64 {
     let (r, speed) = (10.0, 2.0);
     let w = speed / r;
+    let centre = server.truth().position_m + Vec3::new(0.0, r, 0.0);
     let start = Instant::now();
     let (mut sum, mut n) = (0.0, 0);
     for i in 0..175 {
         let t = f64::from(i) * 0.04;
         let th = w * t;
-        let p = Vec3::new(r * th.sin(), r - r * th.cos(), 5.0);
+        let p = centre + Vec3::new(r * th.sin(), -r * th.cos(), 0.0);
         let v = Vec3::new(speed * th.cos(), speed * th.sin(), 0.0);
         let a = Vec3::new(-speed * w * th.sin(), speed * w * th.cos(), 0.0);
-        let (lat, lon, _) = home.geodetic(p);
-        gcs.send(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(
-            SET_POSITION_TARGET_GLOBAL_INT_DATA {
-                time_boot_ms: 0,
-                lat_int: (lat * 1e7).round() as i32,
-                lon_int: (lon * 1e7).round() as i32,
-                alt: 5.0,
-                vx: v.y as f32,
-                vy: v.x as f32,
-                vz: 0.0,
-                afx: a.y as f32,
-                afy: a.x as f32,
-                afz: 0.0,
-                yaw: 0.0,
-                yaw_rate: 0.0,
-                type_mask: Mask::POSITION_TARGET_TYPEMASK_YAW_IGNORE
-                    | Mask::POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE,
-                target_system: 1,
-                target_component: 1,
-                coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-            },
-        ));
+        gcs.send(&message(p, v, a));
         if t > 3.0 {
             let e = (server.truth().position_m - p).norm();
             sum += e * e;
@@ -505,14 +482,58 @@ fn a_guided_arc_with_acceleration_is_followed_closely() {
         let next = start + Duration::from_secs_f64(t + 0.04);
         std::thread::sleep(next.saturating_duration_since(Instant::now()));
     }
-    let rms = (sum / f64::from(n)).sqrt();
-    // The pure core gives 0.07 m; the wall clock's jitter adds a little.
-    assert!(rms < 0.2, "RMS {rms} m");
+    (sum / f64::from(n)).sqrt()
+}
+
+#[test]
+fn a_guided_arc_with_acceleration_is_followed_closely_from_local_ned_only() {
+    let (mut gcs, server) = Gcs::fly(|_| {});
+    gcs.take_off(&server, 5.0);
+    // SET_POSITION_TARGET_LOCAL_NED: ArduCopter takes the acceleration feed-forward.
+    let local_rms = arc_rms_m(&mut gcs, &server, |p, v, a| {
+        local(Some(p), Some(v), Some(a))
+    });
+    // SET_POSITION_TARGET_GLOBAL_INT: it takes position and velocity and drops the
+    // acceleration (`set_destination_posvel`), as the real autopilot did on SITL.
+    let home = GeodeticOrigin {
+        lat_deg: 37.4275,
+        lon_deg: -122.1697,
+        height_m: 30.0,
+    };
+    let global_rms = arc_rms_m(&mut gcs, &server, |p, v, a| {
+        let (lat, lon, _) = home.geodetic(p);
+        MavMessage::SET_POSITION_TARGET_GLOBAL_INT(SET_POSITION_TARGET_GLOBAL_INT_DATA {
+            time_boot_ms: 0,
+            lat_int: (lat * 1e7).round() as i32,
+            lon_int: (lon * 1e7).round() as i32,
+            alt: p.z as f32,
+            vx: v.y as f32,
+            vy: v.x as f32,
+            vz: 0.0,
+            afx: a.y as f32,
+            afy: a.x as f32,
+            afz: 0.0,
+            yaw: 0.0,
+            yaw_rate: 0.0,
+            type_mask: Mask::POSITION_TARGET_TYPEMASK_YAW_IGNORE
+                | Mask::POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE,
+            target_system: 1,
+            target_component: 1,
+            coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+        })
+    });
+    println!("arc RMS: {local_rms:.3} m from LOCAL_NED, {global_rms:.3} m from GLOBAL_INT");
+    // The pure core gives 0.07 m and 0.26 m; the wall clock's jitter adds a little.
+    assert!(local_rms < 0.2, "RMS {local_rms} m");
+    assert!(
+        global_rms > local_rms + 0.1,
+        "{global_rms} against {local_rms} m"
+    );
     server.stop();
 }
 
 #[test]
-fn brake_stops_within_2_s_and_holds() {
+fn brake_runs_on_as_arducopter_does_then_holds() {
     let (mut gcs, server) = Gcs::fly(|_| {});
     gcs.take_off(&server, 5.0);
     for _ in 0..100 {
@@ -525,11 +546,21 @@ fn brake_stops_within_2_s_and_holds() {
         MavResult::MAV_RESULT_ACCEPTED
     );
     let braked = Instant::now();
-    assert!(until(Duration::from_secs(2), || server
+    // ArduCopter's BRAKE decays the speed with a 1.5 s time constant (its shaping gain
+    // PSC_JERK_XY / BRAKE_MODE_DECEL_RATE; 1.38 s times the speed run on, on SITL): from 4 m/s to
+    // 0.1 m/s takes ln 40 of them, about 5.5 s.
+    let tau_s: f64 = 1.5;
+    let expected_s = tau_s * (4.0f64 / 0.1).ln();
+    assert!(until(Duration::from_secs_f64(expected_s + 1.0), || server
         .truth()
         .velocity_m_s
         .norm()
         < 0.1));
+    let took_s = braked.elapsed().as_secs_f64();
+    assert!(
+        took_s > 0.7 * expected_s,
+        "stopped in {took_s} s: harder than ArduCopter"
+    );
     println!(
         "stopped {:.2} s after BRAKE",
         braked.elapsed().as_secs_f64()
@@ -538,7 +569,7 @@ fn brake_stops_within_2_s_and_holds() {
     // little behind where it stopped, over a few seconds.
     let stop = server.truth().position_m;
     let mut back = 0.0f64;
-    while braked.elapsed() < Duration::from_secs(9) {
+    while braked.elapsed() < Duration::from_secs(12) {
         sleep_s(0.05);
         back = back.max((server.truth().position_m - stop).norm());
     }

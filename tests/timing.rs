@@ -772,6 +772,8 @@ fn scaled(profile: &VehicleProfile, limit: Limit, factor: f64) -> VehicleProfile
         Limit::LinkLossRestPoint => {
             p.link.guid_timeout_s /= factor;
             p.link.brake_deceleration_m_s2 *= factor;
+            p.link.brake_mode_time_constant_s /= factor;
+            p.link.brake_mode_lean_decel_m_s2 *= factor;
         }
         other => panic!("{other} does not scale with time"),
     }

@@ -396,7 +396,7 @@ impl Worker {
         }
         let guard = flight_guards(
             session,
-            &self.config.profile.geofence,
+            &self.config.profile,
             Some((&self.shared.hub, self.roles.as_slice())),
         );
         match Stream::start(

@@ -11,12 +11,18 @@
 //! plus how far the vehicle is off the plan now, plus how fast that is growing,
 //! `plan(t + h) + (p - plan(t)) + (v - plan'(t)) h`. A vehicle that follows its plan never trips
 //! it, however close to the fence the plan runs; one that a gust or a bad estimate carries
-//! towards the fence trips it up to `h` seconds before it gets there.
+//! towards the fence trips it up to `h` seconds before it gets there. And since the stop that
+//! follows is BRAKE, which runs on along the velocity (see `core::flight::link_loss`), the
+//! guard also trips when braking from the predicted state (the velocity predicted alike,
+//! `plan'(t + h) + (v - plan'(t))`) would stop it outside the fence: the second of prediction
+//! covers the vehicle running on between the trip and the BRAKE, and what it lags its plan.
 
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::core::flight::profile::Geofence;
+use crate::core::flight::VehicleProfile;
+use crate::core::flight::link_loss::{Setpoint, abort_stop_m};
+use crate::core::flight::profile::{Geofence, LinkProfile};
 use crate::core::geometry::Vec3;
 use crate::core::timing::TimedTrajectory;
 use crate::link::session::{LINK_LOST_AFTER, Session};
@@ -36,8 +42,14 @@ pub fn link_guard(session: Arc<Session>) -> Guard {
 }
 
 /// Stops the stream when the vehicle's reported position is outside `fence` (ENU around the
-/// base station), or is predicted to be within `horizon_s` (see the module documentation).
-pub fn fence_guard(session: Arc<Session>, fence: Geofence, horizon_s: f64) -> Guard {
+/// base station), is predicted to be within `horizon_s`, or would be once BRAKE (as `link`
+/// bounds its run) stopped it from the next tick (see the module documentation).
+pub fn fence_guard(
+    session: Arc<Session>,
+    fence: Geofence,
+    horizon_s: f64,
+    link: LinkProfile,
+) -> Guard {
     Box::new(move |tick: &GuardTick| {
         let (position, velocity, _) = tick.world.vehicle_m(&session.state())?;
         if let Some(breach) = fence.breach(&position) {
@@ -45,9 +57,22 @@ pub fn fence_guard(session: Arc<Session>, fence: Geofence, horizon_s: f64) -> Gu
         }
         let (predicted, h) =
             predicted_position_m(tick.trajectory, tick.index, &position, &velocity, horizon_s)?;
+        if let Some(breach) = fence.breach(&predicted) {
+            return Some(format!(
+                "geofence: in {h:.1} s the vehicle would be {breach}"
+            ));
+        }
+        let (_, stop) = abort_stop_m(
+            &Setpoint {
+                position_m: predicted,
+                velocity_m_s: predicted_velocity_m_s(tick.trajectory, tick.index, &velocity, h),
+                acceleration_m_s2: Vec3::zeros(),
+            },
+            &link,
+        );
         fence
-            .breach(&predicted)
-            .map(|breach| format!("geofence: in {h:.1} s the vehicle would be {breach}"))
+            .breach(&stop)
+            .map(|breach| format!("geofence: braking in {h:.1} s would stop the vehicle {breach}"))
     })
 }
 
@@ -69,6 +94,23 @@ pub fn predicted_position_m(
     let predicted =
         ahead.look_from_m + (position_m - now.look_from_m) + (velocity_m_s - now.velocity_m_s) * h;
     Some((predicted, h))
+}
+
+/// The vehicle's velocity `h` seconds after sample `index`, predicted as its position is: the
+/// plan's then, plus how far the vehicle is off the plan's now, `plan'(t + h) + (v - plan'(t))`.
+fn predicted_velocity_m_s(
+    trajectory: &TimedTrajectory,
+    index: usize,
+    velocity_m_s: &Vec3,
+    h_s: f64,
+) -> Vec3 {
+    let samples = &trajectory.samples;
+    let (Some(now), Some(last)) = (samples.get(index), samples.last()) else {
+        return *velocity_m_s;
+    };
+    let steps = (h_s * trajectory.rate_hz).round().max(0.0) as usize;
+    let ahead = samples.get(index + steps).unwrap_or(last);
+    ahead.velocity_m_s + (velocity_m_s - now.velocity_m_s)
 }
 
 /// Stops the stream when the tracker of any of `roles` (the subjects filmed) is stale or
@@ -93,16 +135,22 @@ pub fn tracker_guard(hub: Arc<TrackingHub>, roles: Vec<String>) -> Guard {
     })
 }
 
-/// Every flight's guards: the link, the geofence (now and predicted a second ahead), and, with a
-/// tracking service, the trackers of `roles` (the subjects filmed).
+/// Every flight's guards: the link, the profile's geofence (now, predicted a second ahead, and
+/// where BRAKE would stop), and, with a tracking service, the trackers of `roles` (the subjects
+/// filmed).
 pub fn flight_guards(
     session: &Arc<Session>,
-    fence: &Geofence,
+    profile: &VehicleProfile,
     trackers: Option<(&Arc<TrackingHub>, &[String])>,
 ) -> Guard {
     let mut all = vec![
         link_guard(session.clone()),
-        fence_guard(session.clone(), fence.clone(), FENCE_HORIZON_S),
+        fence_guard(
+            session.clone(),
+            profile.geofence.clone(),
+            FENCE_HORIZON_S,
+            profile.link.clone(),
+        ),
     ];
     if let Some((hub, roles)) = trackers {
         all.push(tracker_guard(hub.clone(), roles.to_vec()));

@@ -53,14 +53,23 @@ pub fn world(session: &Session) -> WorldFrame {
         .expect("home")
 }
 
-/// East at `speed` for `seconds` from where the vehicle is, eased in over the first second,
+/// East at `speed` for `seconds` from where the vehicle is, eased in over two seconds,
 /// at 25 Hz.
 pub fn dash(start_m: Vec3, speed_m_s: f64, seconds: f64) -> TimedTrajectory {
     trajectories::at_25_hz(seconds, |t| {
-        let (x, v, a) = if t < 1.0 {
-            (0.5 * speed_m_s * t * t, speed_m_s * t, speed_m_s)
+        // Eased in over EASE_S (smoothstep on the speed: the acceleration rises from 0 and
+        // falls back to 0 continuously, its peak 1.5 v / EASE_S and its jerk 6 v / EASE_S^2
+        // inside ArduCopter's WPNAV_ACCEL and PSC_JERK_XY, as a planned move's are).
+        const EASE_S: f64 = 2.0;
+        let (x, v, a) = if t < EASE_S {
+            let s = t / EASE_S;
+            (
+                speed_m_s * EASE_S * (s.powi(3) - 0.5 * s.powi(4)),
+                speed_m_s * (3.0 * s * s - 2.0 * s.powi(3)),
+                speed_m_s * (6.0 * s - 6.0 * s * s) / EASE_S,
+            )
         } else {
-            (speed_m_s * (t - 0.5), speed_m_s, 0.0)
+            (speed_m_s * (t - 0.5 * EASE_S), speed_m_s, 0.0)
         };
         trajectories::Point {
             position_m: start_m + Vec3::new(x, 0.0, 0.0),

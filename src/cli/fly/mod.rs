@@ -380,7 +380,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
                 StreamSettings { world, gimbal },
                 Some(flight_guards(
                     &session,
-                    &profile.geofence,
+                    &profile,
                     hub.as_ref().map(|h| (h, roles.as_slice())),
                 )),
             )
