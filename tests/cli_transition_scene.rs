@@ -30,8 +30,9 @@ const SOLO: &str = "assets/vehicles/solo.toml";
 /// Two people 1 m apart in 4 m spheres: apex to apex-above has no safe blend.
 const OVERLAPPING: &str = "tests/fixtures/timing/overlapping-spheres.toml";
 
-/// DESIGN section 6's limits and section 9's link-loss rule, by the names the output uses.
-const LIMITS: [&str; 18] = [
+/// DESIGN section 6's limits, section 9's link-loss rule and the fence kept where the vehicle
+/// would stop, by the names the output uses.
+const LIMITS: [&str; 19] = [
     "horizontal_speed",
     "climb_rate",
     "descent_rate",
@@ -50,6 +51,7 @@ const LIMITS: [&str; 18] = [
     "max_altitude",
     "max_distance",
     "link_loss_rest_point",
+    "stop_inside_fence",
 ];
 
 /// The duet's subjects and safety radius (checked against the file by `cli_shot`).

@@ -53,7 +53,7 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
         .clone()
         .expect("the guard stopped the stream");
     assert!(
-        reason.contains("geofence: braking in 1.0 s would stop the vehicle"),
+        reason.contains("geofence: braking would stop the vehicle"),
         "{reason}"
     );
     assert!(report.sent < report.planned, "{report:?}");
@@ -68,8 +68,8 @@ fn a_predicted_geofence_breach_stops_the_stream_before_the_fence() {
         "reached {farthest} m, the fence is at {} m",
         fence.max_distance_m
     );
-    // It was stopped short of the fence, not at the start: the prediction is a second and
-    // BRAKE's run from there, not more.
+    // It was stopped short of the fence, not at the start: the prediction is BRAKE's run, not
+    // more.
     assert!(
         farthest > fence.max_distance_m - 4.0,
         "stopped at {farthest} m, far short of the fence at {} m",

@@ -683,7 +683,8 @@ fn a_zero_timeout_times_the_bundled_moves_as_the_vehicle_limits_alone_do() {
     let mut bound_at_one_second = 0;
     for case in FLYABLE {
         let mv = bundled_move(case, &library);
-        let before = time_move_around(&mv, &solo, 50.0, &[]).expect("flyable");
+        // Without spheres to keep the excursion from (the fence still holds where it ends).
+        let before = time_move_around(&mv, &zero, 50.0, &[]).expect("flyable");
         let tt = time_move(&mv, &zero, 50.0).expect("flyable");
         let what = format!("{case:?}");
         assert_eq!(tt.samples, before.samples, "{what}");

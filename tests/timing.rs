@@ -18,6 +18,7 @@
 
 use std::f64::consts::PI;
 
+use cinepilot::core::flight::link_loss::{Setpoint, abort_stop_m};
 use cinepilot::core::flight::{Limit, VehicleProfile, limit_usage};
 use cinepilot::core::geometry::Vec3;
 use cinepilot::core::model::{CameraPose, Scene};
@@ -616,6 +617,97 @@ fn a_path_below_the_geofence_floor_is_not_flyable_at_any_duration() {
     );
 }
 
+/// Every sample's abort-and-hold BRAKE stop, as the geofence guard predicts it.
+fn brake_stops(tt: &TimedTrajectory, profile: &VehicleProfile) -> Vec<Vec3> {
+    tt.samples
+        .iter()
+        .map(|s| {
+            let setpoint = Setpoint {
+                position_m: s.look_from_m,
+                velocity_m_s: s.velocity_m_s,
+                acceleration_m_s2: s.acceleration_m_s2,
+            };
+            abort_stop_m(&setpoint, &profile.link).1
+        })
+        .collect()
+}
+
+#[test]
+fn where_braking_would_stop_stays_above_the_floor_and_inside_the_fence() {
+    // A descent from 3 m above the apex (as after a take-off) with the floor just under its lowest point: the path keeps the
+    // floor, but BRAKE from the descent runs on below it (ArduCopter's BRAKE also runs on
+    // vertically, ~1.5 s times the descent rate on SITL), and the geofence guard would stop
+    // the stream.
+    let descent = case("dance-duet", Apex, Apex);
+    let (scene, _, to) = poses(&descent);
+    let from = CameraPose {
+        look_from_m: to.look_from_m + Vec3::new(0.0, 0.0, 3.0),
+        ..to
+    };
+    let side = session_side(&scene).expect("a line of action");
+    let problem = blend_problem(&scene, &from, &to, side, &PlanSettings::default());
+    let BlendOutcome::Solved(blend) = BlendWorkspace::default().solve(&problem) else {
+        panic!("no blend straight down to the apex");
+    };
+    let mv = CameraMove {
+        problem,
+        paths: problem.basis(),
+        w: blend.w,
+        v: blend.v,
+        look_at_m: [from.look_at_m, to.look_at_m],
+        fov_rad: [from.fov_rad, to.fov_rad],
+    };
+    let (low, _) = path_extremes(&mv, |s| s.look_from_m.z);
+    let mut profile = solo();
+    let lowest_stop = |tt: &TimedTrajectory, profile: &VehicleProfile| {
+        brake_stops(tt, profile)
+            .iter()
+            .map(|p| p.z)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let free = timed(&descent, &mv, &profile, 50.0);
+    let free_stop = lowest_stop(&free, &profile);
+    assert!(
+        free_stop < low - 0.01,
+        "at its unfenced timing, BRAKE stops {free_stop} m up, hardly under the path's {low} m"
+    );
+    // The floor halfway between: the path keeps it, the unfenced timing's BRAKE would not.
+    profile.geofence.min_altitude_m = 0.5 * (free_stop + low);
+    let fenced = timed(&descent, &mv, &profile, 50.0);
+    assert!(
+        lowest_stop(&fenced, &profile) >= profile.geofence.min_altitude_m - 1e-6,
+        "BRAKE stops {} m up, below the {} m floor",
+        lowest_stop(&fenced, &profile),
+        profile.geofence.min_altitude_m
+    );
+    assert_eq!(
+        fenced.timing.binding_limit,
+        Some(Limit::StopInsideFence),
+        "{:?}",
+        fenced.timing
+    );
+    assert!(fenced.timing.duration_s > free.timing.duration_s);
+
+    // The same for the horizontal fence: a fence just beyond the path's farthest point.
+    let mv = camera_move(&SAGGING);
+    let mut profile = solo();
+    let (_, far) = path_extremes(&mv, |s| s.look_from_m.xy().norm());
+    profile.geofence.max_distance_m = far + 0.05;
+    let farthest_stop = |tt: &TimedTrajectory| {
+        brake_stops(tt, &profile)
+            .iter()
+            .map(|p| p.xy().norm())
+            .fold(0.0, f64::max)
+    };
+    let fenced = timed(&SAGGING, &mv, &profile, 50.0);
+    assert!(
+        farthest_stop(&fenced) <= profile.geofence.max_distance_m + 1e-6,
+        "BRAKE stops {} m out, beyond the {} m fence",
+        farthest_stop(&fenced),
+        profile.geofence.max_distance_m
+    );
+}
+
 /// Held at the stop: every sample's gimbal pitch is the view's, clamped to the range, with zero
 /// rate where clamped; the saturation is the largest clamp.
 fn assert_held_at_the_stop(
@@ -774,6 +866,12 @@ fn scaled(profile: &VehicleProfile, limit: Limit, factor: f64) -> VehicleProfile
             p.link.brake_deceleration_m_s2 *= factor;
             p.link.brake_mode_time_constant_s /= factor;
             p.link.brake_mode_lean_decel_m_s2 *= factor;
+        }
+        // Tighter: the fence drawn in around the stops, by the factor.
+        Limit::StopInsideFence => {
+            p.geofence.min_altitude_m /= factor;
+            p.geofence.max_altitude_m *= factor;
+            p.geofence.max_distance_m *= factor;
         }
         other => panic!("{other} does not scale with time"),
     }

@@ -13,9 +13,8 @@
 //! it, however close to the fence the plan runs; one that a gust or a bad estimate carries
 //! towards the fence trips it up to `h` seconds before it gets there. And since the stop that
 //! follows is BRAKE, which runs on along the velocity (see `core::flight::link_loss`), the
-//! guard also trips when braking from the predicted state (the velocity predicted alike,
-//! `plan'(t + h) + (v - plan'(t))`) would stop it outside the fence: the second of prediction
-//! covers the vehicle running on between the trip and the BRAKE, and what it lags its plan.
+//! guard also trips when braking from where the vehicle will be at the next tick would stop
+//! it outside the fence.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -55,24 +54,20 @@ pub fn fence_guard(
         if let Some(breach) = fence.breach(&position) {
             return Some(format!("geofence: the vehicle is {breach}"));
         }
+        let next = Setpoint {
+            position_m: position + velocity / tick.trajectory.rate_hz,
+            velocity_m_s: velocity,
+            acceleration_m_s2: Vec3::zeros(),
+        };
+        let (_, stop) = abort_stop_m(&next, &link);
+        if let Some(breach) = fence.breach(&stop) {
+            return Some(format!("geofence: braking would stop the vehicle {breach}"));
+        }
         let (predicted, h) =
             predicted_position_m(tick.trajectory, tick.index, &position, &velocity, horizon_s)?;
-        if let Some(breach) = fence.breach(&predicted) {
-            return Some(format!(
-                "geofence: in {h:.1} s the vehicle would be {breach}"
-            ));
-        }
-        let (_, stop) = abort_stop_m(
-            &Setpoint {
-                position_m: predicted,
-                velocity_m_s: predicted_velocity_m_s(tick.trajectory, tick.index, &velocity, h),
-                acceleration_m_s2: Vec3::zeros(),
-            },
-            &link,
-        );
         fence
-            .breach(&stop)
-            .map(|breach| format!("geofence: braking in {h:.1} s would stop the vehicle {breach}"))
+            .breach(&predicted)
+            .map(|breach| format!("geofence: in {h:.1} s the vehicle would be {breach}"))
     })
 }
 
@@ -94,23 +89,6 @@ pub fn predicted_position_m(
     let predicted =
         ahead.look_from_m + (position_m - now.look_from_m) + (velocity_m_s - now.velocity_m_s) * h;
     Some((predicted, h))
-}
-
-/// The vehicle's velocity `h` seconds after sample `index`, predicted as its position is: the
-/// plan's then, plus how far the vehicle is off the plan's now, `plan'(t + h) + (v - plan'(t))`.
-fn predicted_velocity_m_s(
-    trajectory: &TimedTrajectory,
-    index: usize,
-    velocity_m_s: &Vec3,
-    h_s: f64,
-) -> Vec3 {
-    let samples = &trajectory.samples;
-    let (Some(now), Some(last)) = (samples.get(index), samples.last()) else {
-        return *velocity_m_s;
-    };
-    let steps = (h_s * trajectory.rate_hz).round().max(0.0) as usize;
-    let ahead = samples.get(index + steps).unwrap_or(last);
-    ahead.velocity_m_s + (velocity_m_s - now.velocity_m_s)
 }
 
 /// Stops the stream when the tracker of any of `roles` (the subjects filmed) is stale or

@@ -28,9 +28,14 @@
 use std::fmt;
 
 use crate::core::flight::flatness::{Effort, FlatOutput, effort};
-use crate::core::flight::link_loss::{Setpoint, link_loss_usage};
+use crate::core::flight::link_loss::{Excursion, Setpoint, abort_stop_m, link_loss_usage};
 use crate::core::geometry::{Vec3, horizontal};
 use crate::core::transition::blend::BlendSubject;
+
+/// The share of its room to the fence that the plan lets a stop run (see
+/// [`Geofence::stop_usage`]): a third is left for what the vehicle lags its plan, in position
+/// and in speed, since the guard judges the vehicle's own stop.
+pub const STOP_ROOM_SHARE: f64 = 2.0 / 3.0;
 
 /// Where the vehicle may be: altitudes above, and horizontal distance from, the ENU origin (the
 /// RTK base station).
@@ -67,6 +72,36 @@ impl Geofence {
             ));
         }
         None
+    }
+
+    /// How much of its room to the fence a stop from `position_m` to `stop_m` uses, as
+    /// [`limit_usage`] counts it (at most 1 keeps it): its run towards the floor, the ceiling
+    /// or the distance limit over [`STOP_ROOM_SHARE`] of the room the position has there. The
+    /// geofence guard trips where the vehicle's own BRAKE stop would leave the fence, so the
+    /// plan's stops keep the rest of the room for what the vehicle lags its plan. Infinite for
+    /// a position on or outside the fence that a stop runs further out, or NaN input.
+    pub fn stop_usage(&self, position_m: &Vec3, stop_m: &Vec3) -> f64 {
+        let down = (position_m.z - stop_m.z, position_m.z - self.min_altitude_m);
+        let up = (stop_m.z - position_m.z, self.max_altitude_m - position_m.z);
+        let out_m = horizontal(position_m).norm();
+        let outward = (
+            horizontal(stop_m).norm() - out_m,
+            self.max_distance_m - out_m,
+        );
+        [down, up, outward]
+            .into_iter()
+            .map(|(run_m, room_m)| {
+                if run_m.is_nan() || room_m.is_nan() {
+                    f64::INFINITY
+                } else if run_m <= 0.0 {
+                    0.0
+                } else if room_m <= 0.0 {
+                    f64::INFINITY
+                } else {
+                    run_m / (STOP_ROOM_SHARE * room_m)
+                }
+            })
+            .fold(0.0, f64::max)
     }
 }
 
@@ -218,10 +253,14 @@ pub enum Limit {
     /// for the timeout, then braking) must stay outside every subject's safety sphere, all the
     /// way there.
     LinkLossRestPoint,
+    /// Where the vehicle would stop if the director aborted at this sample (BRAKE's run along
+    /// the velocity) or the stream died (the link-loss rest point) must be inside the geofence:
+    /// the geofence guard stops the stream where BRAKE would stop outside it.
+    StopInsideFence,
 }
 
 /// How many limits there are.
-pub const LIMIT_COUNT: usize = 18;
+pub const LIMIT_COUNT: usize = 19;
 
 impl Limit {
     pub const ALL: [Limit; LIMIT_COUNT] = [
@@ -243,6 +282,7 @@ impl Limit {
         Limit::MaxAltitude,
         Limit::MaxDistance,
         Limit::LinkLossRestPoint,
+        Limit::StopInsideFence,
     ];
 
     /// The snake_case name used in reports and output files.
@@ -266,6 +306,7 @@ impl Limit {
             Limit::MaxAltitude => "max_altitude",
             Limit::MaxDistance => "max_distance",
             Limit::LinkLossRestPoint => "link_loss_rest_point",
+            Limit::StopInsideFence => "stop_inside_fence",
         }
     }
 
@@ -343,6 +384,11 @@ pub fn limit_usage(
     let velocity = &sample.flat.velocity_m_s;
     let position = &sample.position_m;
     let fence = &profile.geofence;
+    let setpoint = Setpoint {
+        position_m: *position,
+        velocity_m_s: *velocity,
+        acceleration_m_s2: sample.flat.acceleration_m_s2,
+    };
     let (pitch_low, pitch_high) = band_usage(
         sample.gimbal_pitch_rad,
         profile.gimbal_pitch_min_rad,
@@ -350,6 +396,14 @@ pub fn limit_usage(
     );
     let (altitude_low, altitude_high) =
         band_usage(position.z, fence.min_altitude_m, fence.max_altitude_m);
+    // Where abort-and-hold's BRAKE and the link-loss excursion would stop the vehicle.
+    let stop_inside_fence = f64::max(
+        fence.stop_usage(position, &abort_stop_m(&setpoint, &profile.link).1),
+        fence.stop_usage(
+            position,
+            &Excursion::new(&setpoint, &profile.link).rest_point_m(),
+        ),
+    );
     let yaw_rate = sample.yaw_rate_rad_s.abs();
     let gimbal_rate = sample.gimbal_rate_rad_s.abs();
     [
@@ -411,16 +465,9 @@ pub fn limit_usage(
         ),
         (
             Limit::LinkLossRestPoint,
-            link_loss_usage(
-                &Setpoint {
-                    position_m: *position,
-                    velocity_m_s: *velocity,
-                    acceleration_m_s2: sample.flat.acceleration_m_s2,
-                },
-                &profile.link,
-                subjects,
-            ),
+            link_loss_usage(&setpoint, &profile.link, subjects),
         ),
+        (Limit::StopInsideFence, stop_inside_fence),
     ]
 }
 
