@@ -334,6 +334,8 @@ struct Compared {
     abort_speed_m_s: f64,
     stop_m: f64,
     slowed_s: f64,
+    /// From the abort call to the heartbeat that tells BRAKE.
+    confirmed_ms: f64,
 }
 
 /// Fly the comparison move, watching the vehicle through `watch` (position, velocity).
@@ -372,6 +374,9 @@ fn compared(mut fly: Fly, watch: &dyn Fn() -> Option<(Vec3, Vec3)>) -> Compared 
         abort_speed_m_s: velocity.norm(),
         stop_m: (last - from).norm(),
         slowed_s: slowed_s.expect("below 0.2 m/s within 6 s"),
+        confirmed_ms: out.summary["abort_confirm_ms"]
+            .as_f64()
+            .expect("abort_confirm_ms"),
     }
 }
 
@@ -421,17 +426,18 @@ fn the_simulated_solo_flies_the_same_move_as_the_real_autopilot() {
         Some((t.position_m, t.velocity_m_s))
     });
     eprintln!(
-        "| | apex RMS / max (m) | internal RMS / max (m) | abort at (m/s) | BRAKE: stop (m), \
-         below 0.2 m/s after (s) |\n|---|---|---|---|---|"
+        "| | apex RMS / max (m) | internal RMS / max (m) | abort at (m/s) | BRAKE confirmed (ms) \
+         | BRAKE: stop (m), below 0.2 m/s after (s) |\n|---|---|---|---|---|---|"
     );
     for (name, c) in [("ArduCopter SITL", &real), ("simulated Solo", &simulated)] {
         eprintln!(
-            "| {name} | {:.3} / {:.3} | {:.3} / {:.3} | {:.2} | {:.2}, {:.2} |",
+            "| {name} | {:.3} / {:.3} | {:.3} / {:.3} | {:.2} | {:.0} | {:.2}, {:.2} |",
             c.apex_rms_m,
             c.apex_max_m,
             c.internal_rms_m,
             c.internal_max_m,
             c.abort_speed_m_s,
+            c.confirmed_ms,
             c.stop_m,
             c.slowed_s
         );
@@ -442,6 +448,11 @@ fn the_simulated_solo_flies_the_same_move_as_the_real_autopilot() {
         (real.internal_rms_m, simulated.internal_rms_m),
     ] {
         assert!((a - b).abs() <= 0.05, "{real:?}\n{simulated:?}");
+    }
+    // Both tell BRAKE by a heartbeat at once (ArduCopter sends one on every mode change; a 1 Hz
+    // heartbeat alone would take 500 ms on average).
+    for c in [&real, &simulated] {
+        assert!(c.confirmed_ms < 100.0, "{real:?}\n{simulated:?}");
     }
     let per_speed = |c: &Compared| c.stop_m / c.abort_speed_m_s;
     let ratio = per_speed(&simulated) / per_speed(&real);

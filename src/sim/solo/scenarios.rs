@@ -700,3 +700,63 @@ fn a_vehicle_that_cannot_arm_says_why_every_30_s() {
         .count();
     assert_eq!(reports, 2, "{texts:?}");
 }
+
+fn heartbeat_modes(replies: &[MavMessage]) -> Vec<u32> {
+    replies
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::HEARTBEAT(h) => Some(h.custom_mode),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_mode_change_is_told_by_a_heartbeat_at_once_as_arducopter_does() {
+    let mut sim = airborne(5.0);
+    // Between 1 Hz heartbeats (the last went with the take-off's settling), a command's own
+    // replies carry the new mode.
+    for mode in [FlightMode::Brake, FlightMode::Guided, FlightMode::Brake] {
+        let flag = f32::from(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits());
+        let replies = sim.handle(&command(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [flag, mode.custom_mode() as f32, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert_eq!(
+            ack_of(&replies, MavCmd::MAV_CMD_DO_SET_MODE),
+            Some(MavResult::MAV_RESULT_ACCEPTED)
+        );
+        assert_eq!(
+            heartbeat_modes(&replies),
+            vec![mode.custom_mode()],
+            "{mode:?}"
+        );
+        run(&mut sim, 0.3);
+    }
+    // A refused change tells nothing new, and nor does a mode set again.
+    let replies = sim.handle(&command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [
+            f32::from(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits()),
+            FlightMode::Brake.custom_mode() as f32,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+    ));
+    assert!(heartbeat_modes(&replies).is_empty());
+    // The vehicle's own change (the GPS lost in GUIDED: LAND) is told at once too.
+    set_mode(&mut sim, FlightMode::Guided);
+    run(&mut sim, 0.3);
+    sim.set_position_ok(false);
+    let out = run(&mut sim, 0.05);
+    assert!(
+        heartbeat_modes(&out).contains(&sim.mode().custom_mode())
+            && sim.mode() != FlightMode::Guided,
+        "{:?}: {:?}",
+        sim.mode(),
+        heartbeat_modes(&out)
+    );
+}

@@ -116,6 +116,8 @@ pub struct SimSolo {
     pub(super) heading_target_rad: f64,
     pub(super) position_ok: bool,
     pub(super) outbox: Vec<MavMessage>,
+    /// The mode the last heartbeat sent for a mode change told (see `collect_events`).
+    pub(super) announced_mode: FlightMode,
 }
 
 impl SimSolo {
@@ -134,6 +136,7 @@ impl SimSolo {
             controller: PositionController::new(&measured),
             saturation: Saturation::default(),
             autopilot: Autopilot::new(config.start_m),
+            announced_mode: FlightMode::Stabilize,
             battery: Battery::new(config.battery, params.f(Param::BattCapacity)),
             gimbal: Gimbal::new(
                 profile.gimbal_pitch_min_rad,
@@ -273,8 +276,14 @@ impl SimSolo {
         out
     }
 
-    /// Queue the notices and home changes of the autopilot as messages.
+    /// Queue the notices, mode changes and home changes of the autopilot as messages. A mode
+    /// change sends a heartbeat at once, as ArduCopter does (its mode shows 3 ms after a
+    /// SET_MODE on SITL, whose heartbeat is otherwise 1 Hz).
     pub(super) fn collect_events(&mut self) {
+        if self.autopilot.mode() != self.announced_mode {
+            self.announced_mode = self.autopilot.mode();
+            self.outbox.extend(self.message(TelemetryKind::Heartbeat));
+        }
         for notice in self.autopilot.take_notices() {
             let message = super::messages::statustext(&notice);
             self.outbox.push(message);
