@@ -10,9 +10,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::core::flight::profile::{
-    CinematicLimits, Geofence, GimbalProtocol, InvalidVehicle, LinkProfile, VehicleProfile,
-};
+use crate::core::flight::link_profile::{GimbalProtocol, LinkProfile};
+use crate::core::flight::profile::{CinematicLimits, Geofence, InvalidVehicle, VehicleProfile};
 use crate::core::model::{FieldPath, InvalidField};
 use crate::files::FileError;
 use crate::files::document::{Format, deserialize, locate, read_text};

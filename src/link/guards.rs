@@ -21,7 +21,8 @@ use std::time::Instant;
 
 use crate::core::flight::VehicleProfile;
 use crate::core::flight::link_loss::{Setpoint, abort_stop_m};
-use crate::core::flight::profile::{Geofence, LinkProfile};
+use crate::core::flight::link_profile::LinkProfile;
+use crate::core::flight::profile::Geofence;
 use crate::core::geometry::Vec3;
 use crate::core::timing::TimedTrajectory;
 use crate::link::session::{LINK_LOST_AFTER, Session};

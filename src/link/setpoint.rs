@@ -33,9 +33,9 @@ pub enum GimbalCommand {
     MountControl,
 }
 
-impl From<crate::core::flight::profile::GimbalProtocol> for GimbalCommand {
-    fn from(protocol: crate::core::flight::profile::GimbalProtocol) -> Self {
-        use crate::core::flight::profile::GimbalProtocol;
+impl From<crate::core::flight::link_profile::GimbalProtocol> for GimbalCommand {
+    fn from(protocol: crate::core::flight::link_profile::GimbalProtocol) -> Self {
+        use crate::core::flight::link_profile::GimbalProtocol;
         match protocol {
             GimbalProtocol::GimbalManagerV2 => GimbalCommand::ManagerV2,
             GimbalProtocol::MountControl => GimbalCommand::MountControl,

@@ -61,7 +61,7 @@
 //! `brake_mode_time_constant_s`). That segment is kept out of every sphere too, and the rule's
 //! usage is the larger of the two; its shortest safe duration is `|v_1| tau_b / F`.
 
-use crate::core::flight::profile::LinkProfile;
+use crate::core::flight::link_profile::LinkProfile;
 use crate::core::geometry::Vec3;
 use crate::core::transition::blend::BlendSubject;
 
