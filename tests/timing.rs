@@ -14,7 +14,9 @@
 //!    except that a view passing the gimbal's stop by at most 2 degrees is held at the stop;
 //! 6. the binding limit really binds: halving it lengthens the move, while loosening a limit far
 //!    from its bound changes nothing;
-//! 7. a move of zero length takes no time and is one sample at rest, with no NaN.
+//! 7. a move of zero length takes no time and is one sample at rest, with no NaN;
+//! 8. where BRAKE would stop the vehicle from any sample stays inside the geofence (the floor
+//!    and the distance limit), the descent slowed where it would not.
 
 use std::f64::consts::PI;
 
