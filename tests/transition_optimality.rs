@@ -13,14 +13,23 @@
 //!   intervals grazing a sphere), its objective is no bound on a safe plan; those cases are
 //!   counted and printed, not compared.
 //!
+//! The two ends are the given cameras, the same whatever `w`: the SQP constrains the samples
+//! between them (an end that stands less than 1 cm from a sphere, as a shot pushed back onto
+//! one does, is inside the grown sphere, and no blend can change that).
+//!
 //! Every product solution is also checked: the discretisation, the bounds, the samples, the
 //! objective and the continuous path (every 5 mm). The random problems come from
 //! tests/support/problems.rs; most of them have a safe average (`J = 0` for both), so a second
-//! property draws only problems whose average is blocked. The normal runs use a fixed seed, so a
-//! failure reproduces; the long `#[ignore]`d runs draw a new seed each time.
+//! property draws only problems whose average is blocked, and a third draws the director's
+//! problems (tests/support/shot_problems.rs: two composed shots, ends on or just outside a
+//! sphere) whose average is blocked; `transition_touching_ends` judges those against an
+//! exhaustive reference too. The normal runs use a fixed seed, so a failure reproduces; the
+//! long `#[ignore]`d runs draw a new seed each time.
 
 #[path = "support/problems.rs"]
 mod problems;
+#[path = "support/shot_problems.rs"]
+mod shot_problems;
 #[path = "support/sqp.rs"]
 mod sqp;
 
@@ -31,7 +40,7 @@ use cinepilot::core::transition::blend::{BlendProblem, BlendSolution, objective,
 use cinepilot::core::transition::solver::{BlendOutcome, solve};
 use cinepilot::files::load_problem;
 use proptest::prelude::*;
-use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
+use proptest::test_runner::TestCaseError;
 
 /// The product may be this much worse than the SQP, relatively (0.1%) ...
 const RELATIVE_TOLERANCE: f64 = 1e-3;
@@ -128,7 +137,9 @@ fn check_sqp(problem: &BlendProblem, r: &sqp::SqpResult) -> Result<(), String> {
     let paths = problem.basis();
     for (k, (x, claimed)) in states.iter().zip(&r.w).enumerate() {
         let p = paths.blend(problem.u(k), x[0]);
-        let inside = problem.subjects.iter().any(|s| {
+        // The ends do not depend on w (see sqp.rs): they may stand inside a grown sphere.
+        let end = k == 0 || k == problem.samples;
+        let inside = !end && problem.subjects.iter().any(|s| {
             (p - s.position_m).norm_squared() < s.d_min_m * s.d_min_m - sqp::VIOLATION_TOL_M2
         });
         if x != claimed || inside || !(-1e-9..=1.0 + 1e-9).contains(&x[0]) {
@@ -250,23 +261,7 @@ const SEED: u64 = 20261214;
 
 /// Compare on `cases` random problems, only those with a blocked average if `blocked_only`.
 fn compare_on_random_problems(cases: u32, blocked_only: bool, seed: Option<u64>) {
-    let defaults = Config::default();
-    let rng_seed = match (defaults.rng_seed, seed) {
-        (RngSeed::Random, Some(seed)) => RngSeed::Fixed(seed),
-        (from_env, _) => from_env,
-    };
-    let config = Config {
-        cases,
-        // About 95% of random problems have a safe average and are filtered out of the blocked
-        // runs.
-        max_global_rejects: 100 * cases,
-        max_local_rejects: 100 * cases,
-        max_shrink_iters: 200,
-        failure_persistence: None,
-        rng_seed,
-        ..defaults
-    };
-    let mut runner = TestRunner::new(config);
+    let (mut runner, rng_seed) = problems::seeded_runner(cases, seed);
     let tally = RefCell::new(Tally::default());
     let check = |p: BlendProblem| compare(&p, &mut tally.borrow_mut()).map_err(TestCaseError::fail);
     let strategy = problems::problem_strategy(problems::SAMPLES);
@@ -309,6 +304,37 @@ fn many_random_problems_are_no_worse_than_the_sqp() {
 #[ignore = "about 4 minutes: cargo test --test transition_optimality -- --ignored"]
 fn many_random_problems_with_a_blocked_average_are_no_worse_than_the_sqp() {
     compare_on_random_problems(3000, true, None);
+}
+
+/// Compare on `cases` of the director's problems whose average is blocked
+/// (`support/shot_problems.rs`: shots pushed back onto a sphere, ends on or just outside it).
+fn compare_on_directors_problems(cases: u32, seed: Option<u64>) {
+    let (mut runner, rng_seed) = problems::seeded_runner(cases, seed);
+    let tally = RefCell::new(Tally::default());
+    let result = runner.run(
+        &shot_problems::blocked_shot_problem_strategy(problems::SAMPLES),
+        |sp| {
+            compare(&sp.problem, &mut tally.borrow_mut())
+                .map_err(|e| TestCaseError::fail(format!("{e}; {sp}")))
+        },
+    );
+    tally
+        .borrow()
+        .print(&format!("director's problems with a blocked average (seed {rng_seed})"));
+    if let Err(e) = result {
+        panic!("{e}");
+    }
+}
+
+#[test]
+fn directors_problems_touching_a_sphere_are_no_worse_than_the_sqp() {
+    compare_on_directors_problems(150, Some(SEED));
+}
+
+#[test]
+#[ignore = "a few minutes: cargo test --test transition_optimality -- --ignored"]
+fn many_directors_problems_touching_a_sphere_are_no_worse_than_the_sqp() {
+    compare_on_directors_problems(3000, None);
 }
 
 #[test]

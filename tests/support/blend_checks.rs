@@ -21,6 +21,12 @@ use cinepilot::core::transition::solver::{BlendOutcome, solve};
 pub const CHECK_SPACING_M: f64 = 0.002;
 /// Largest step in `u` of the continuous-path walk, whatever the spacing.
 const MAX_DU: f64 = 1e-4;
+/// A point of the continuous path nearer a sphere's centre than `d_min` by less than this, in
+/// metres, counts as on the sphere: the rounding of a position tens of metres from the origin
+/// and of its distance is about 1e-14 m, and a path that leaves (or reaches) a camera standing
+/// exactly on a sphere, as it may, is within that of the sphere for a stretch of about 1e-9 of
+/// `u` next to the camera, where the walk may land.
+pub const ROUNDING_M: f64 = 1e-12;
 
 pub fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -48,11 +54,12 @@ fn ensure(ok: bool, what: impl FnOnce() -> String) -> Result<(), String> {
 
 /// Every normative constraint, checked on the returned numbers: the first failure, if any.
 /// [`verify_samples`], then the continuous path, walked in steps of at most 2 mm and `1e-4` in
-/// `u`, must stay outside every sphere (`|p - P_i| >= d_min,i`, no tolerance).
+/// `u`, must stay outside every sphere (`|p - P_i| >= d_min,i`, to the rounding
+/// [`ROUNDING_M`]; the samples themselves with no tolerance).
 pub fn verify_solution(problem: &BlendProblem, s: &BlendSolution) -> Result<(), String> {
     verify_samples(problem, s)?;
     let (clearance, u, i) = continuous_clearance(problem, s);
-    ensure(clearance >= 0.0, || {
+    ensure(clearance >= -ROUNDING_M, || {
         format!(
             "continuous path {:.3e} m inside subject {i}'s sphere at u = {u}",
             -clearance

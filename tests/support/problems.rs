@@ -15,7 +15,7 @@ use cinepilot::core::transition::blend::{
 };
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use proptest::test_runner::TestRunner;
+use proptest::test_runner::{Config, RngSeed, TestRunner};
 
 use std::f64::consts::{PI, TAU};
 
@@ -184,3 +184,26 @@ pub fn average_blocked(p: &BlendProblem) -> bool {
 
 /// The default `N`, for callers that do not vary it.
 pub const SAMPLES: usize = DEFAULT_SAMPLES;
+
+/// A runner for `cases` cases that may reject a hundred draws per case (filters that keep only
+/// blocked averages keep about one in twenty), shrinks at most 200 times and persists nothing.
+/// It draws from `seed` where one is given (a reproducible normal run) unless
+/// `PROPTEST_RNG_SEED` names another, and from a fresh seed otherwise; the seed is returned to
+/// be printed.
+pub fn seeded_runner(cases: u32, seed: Option<u64>) -> (TestRunner, RngSeed) {
+    let defaults = Config::default();
+    let rng_seed = match (defaults.rng_seed, seed) {
+        (RngSeed::Random, Some(seed)) => RngSeed::Fixed(seed),
+        (from_env, _) => from_env,
+    };
+    let config = Config {
+        cases,
+        max_global_rejects: 100 * cases,
+        max_local_rejects: 100 * cases,
+        max_shrink_iters: 200,
+        failure_persistence: None,
+        rng_seed,
+        ..defaults
+    };
+    (TestRunner::new(config), rng_seed)
+}

@@ -98,6 +98,15 @@ impl Samples {
         }
     }
 
+    /// Whether sample `k` constrains the blend: at `u = 0` and `u = 1` both basis paths stand at
+    /// the camera's end, so `c_ki` does not depend on `w` there. The ends are outside the true
+    /// spheres (a valid problem), and where the spheres are grown for the reference (DESIGN
+    /// section 5's 1 cm) an end that stands closer than that to a sphere stays where it is: the
+    /// reference then constrains the samples between the ends only.
+    fn constrains(&self, k: usize) -> bool {
+        k > 0 && k + 1 < self.a.len()
+    }
+
     /// `c_ki(w)` and `dc_ki/dw`.
     fn constraint(&self, problem: &BlendProblem, k: usize, i: usize, w: f64) -> (f64, f64) {
         let subject = &problem.subjects[i];
@@ -114,7 +123,7 @@ impl Samples {
         let (mut sum, mut max) = (0.0_f64, 0.0_f64);
         for (k, x) in states.iter().enumerate() {
             let mut terms = [(-x[0]).max(0.0), (x[0] - 1.0).max(0.0), 0.0, 0.0];
-            for i in 0..2 {
+            for i in (0..2).filter(|_| self.constrains(k)) {
                 terms[2 + i] = (-self.constraint(problem, k, i, x[0]).0).max(0.0);
             }
             for t in terms {
@@ -182,6 +191,7 @@ fn qp_step(problem: &BlendProblem, samples: &Samples, it: &Iterate, rho: f64) ->
         .states
         .iter()
         .enumerate()
+        .filter(|(k, _)| samples.constrains(*k))
         .flat_map(|(k, x)| {
             (0..2).map(move |i| {
                 let (c, dc) = samples.constraint(problem, k, i, x[0]);

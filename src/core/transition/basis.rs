@@ -90,11 +90,22 @@ pub struct BasisPath {
     pub d0_m: f64,
     pub d1_m: f64,
     pub arc: Arc,
+    /// The cameras at `u = 0` and `u = 1`, returned there exactly.
+    pub ends_m: [Vec3; 2],
 }
 
 impl BasisPath {
+    /// `sigma_i(u)`; at `u <= 0` and `u >= 1` exactly the start and end cameras. Rebuilt from
+    /// the centre, distance and arc, an end would be off by rounding, and a camera standing
+    /// exactly on a sphere (a valid end) would read a hair inside it.
     pub fn at(&self, u: f64) -> Vec3 {
-        self.centre_m + self.arc.at(u) * ((1.0 - u) * self.d0_m + u * self.d1_m)
+        if u <= 0.0 {
+            self.ends_m[0]
+        } else if u >= 1.0 {
+            self.ends_m[1]
+        } else {
+            self.centre_m + self.arc.at(u) * ((1.0 - u) * self.d0_m + u * self.d1_m)
+        }
     }
 
     /// `sigma_i` and its first five derivatives in `u` (metres per unit `u`^n): with `d` linear,
@@ -133,6 +144,7 @@ impl BasisPaths {
                 d0_m: c0.norm(),
                 d1_m: c1.norm(),
                 arc: Arc::between(&c0.normalize(), &c1.normalize(), &hint, side),
+                ends_m: [*start, *end],
             }
         };
         Self {
@@ -149,9 +161,11 @@ impl BasisPaths {
             .fold(0.0, f64::max)
     }
 
-    /// The blended point `w sigma_A(u) + (1 - w) sigma_B(u)`.
+    /// The blended point `w sigma_A(u) + (1 - w) sigma_B(u)`, written `sigma_B + w (sigma_A -
+    /// sigma_B)` so that where the basis paths meet (the ends) it is that point exactly.
     pub fn blend(&self, u: f64, w: f64) -> Vec3 {
-        self.a.at(u) * w + self.b.at(u) * (1.0 - w)
+        let b = self.b.at(u);
+        b + (self.a.at(u) - b) * w
     }
 
     /// The blended path and its first five derivatives in `u`, given `w` and its first five

@@ -165,7 +165,9 @@ pub fn forbidden_interval(a: &Vec3, b: &Vec3, p: &Vec3, radius: f64) -> Option<(
     let eg = e.dot(&g);
     let c = g.norm_squared() - radius * radius;
     if ee <= 1e-24 {
-        return (c < 0.0).then_some((f64::NEG_INFINITY, f64::INFINITY));
+        // The basis points meet (an end of the move): inside or not whatever `w`, judged by the
+        // distance itself, as `BlendProblem::validate` judges the ends.
+        return (g.norm() < radius).then_some((f64::NEG_INFINITY, f64::INFINITY));
     }
     let disc = eg * eg - ee * c;
     if disc <= 0.0 {
@@ -287,7 +289,9 @@ impl BlendProblem {
                 let mut minima = [(f64::INFINITY, 0.0); 2];
                 let mut s = 0.0;
                 loop {
-                    let p = paths.blend(u0 + s, step(&states[k], v[k], s)[0]);
+                    // The interval's end at its sample's own `u` (exactly 1 at the last).
+                    let u = if s >= h { self.u(k + 1) } else { u0 + s };
+                    let p = paths.blend(u, step(&states[k], v[k], s)[0]);
                     let mut nearest = f64::INFINITY;
                     for (m, subject) in minima.iter_mut().zip(&self.subjects) {
                         let c = (p - subject.position_m).norm() - subject.d_min_m;

@@ -16,23 +16,23 @@ use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, State, objective, roll_out, step,
 };
+use crate::core::transition::ends::end_boxes;
 use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpAnswer, QpFailure};
 use crate::core::transition::sides::{
     ExtraSite, boxes_for, describe_blocked, extra_site, gap_choices, lower_bound, room_m, runs,
 };
 
 /// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
-pub const DENSE_SPACING_M: f64 = 0.005;
+pub const DENSE_SPACING_M: f64 = 0.001;
 /// Growth of every sphere for the plan, metres (less where a camera end stands closer to a
 /// sphere than twice this). The exact sample-constrained optimum dips a few millimetres into a
 /// sphere between samples (2.7 mm seen at the defaults); planning 5 mm out usually keeps the
 /// continuous path outside with no repair, and stays inside the 1 cm by which DESIGN's reference
 /// optimum grows every sphere, so the plan is never worse than that reference.
 pub const PLAN_MARGIN_M: f64 = 0.005;
-/// How far outside a sphere a repair holds the deepest point of a dip between samples, metres:
-/// enough for rounding, small enough not to cost objective (the sample margin already keeps most
-/// of the path 5 mm out).
-const REPAIR_MARGIN_M: f64 = 1e-4;
+/// How far outside a sphere a repair holds the deepest point of a dip between samples, at most,
+/// metres (less where the basis paths nearly meet, see `sides::extra_site`).
+const REPAIR_HOLD_M: f64 = 1e-4;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
 /// Most runs of biting samples whose sides are enumerated (2^12 = 4096 combinations).
@@ -64,6 +64,7 @@ fn best_blend(
     problem: &BlendProblem,
     paths: &BasisPaths,
     radii: &[Vec<f64>; 2],
+    base: &[(f64, f64)],
     sites: &[ExtraSite],
 ) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
     let runs = runs(problem, paths, radii)?;
@@ -81,7 +82,7 @@ fn best_blend(
         let sides = 1usize << runs.len();
         let mut out: Vec<Candidate> = Vec::new();
         for c in 0..sides as u64 {
-            if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
+            if let Some(boxes) = boxes_for(&runs, c, base) {
                 let bound = lower_bound(&boxes, h);
                 for extras in gap_choices(sites, &runs, c, (max_choices / sides).max(1)) {
                     out.push((bound, boxes.clone(), extras));
@@ -288,6 +289,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             })
             .collect()
     });
+    let base = end_boxes(problem, paths);
     let mut margin_m = PLAN_MARGIN_M;
     let mut sites: Vec<ExtraSite> = Vec::new();
     let mut retried = false;
@@ -297,7 +299,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 .map(|k| problem.subjects[i].d_min_m + margin_m.min(room[i][k]))
                 .collect()
         });
-        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &sites) {
+        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &base, &sites) {
             Ok(b) => b,
             // The margin, or a side chosen for a repair, may be what blocks, not the spheres
             // themselves: try without them before saying so.
@@ -307,7 +309,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 sites.clear();
                 continue;
             }
-            Err(outcome) => return outcome,
+            Err(outcome) => return ride_a_basis_path(problem, paths).unwrap_or(outcome),
         };
         let w = roll_out(&x0, &v, h);
         let minima = problem.dense_minima_at(paths, &w, &v, DENSE_SPACING_M);
@@ -326,7 +328,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             if let Some(&(c, s)) = deepest.filter(|(c, _)| *c < 0.0) {
                 debug_assert!(c < 0.0);
                 let w_dip = step(&w[k], v[k], s)[0];
-                let hold_m = REPAIR_MARGIN_M.min(margin_m);
+                let hold_m = REPAIR_HOLD_M;
                 if let Some(site) = extra_site(problem, paths, (k, s), w_dip, hold_m) {
                     sites.push(site);
                     added = true;
@@ -337,10 +339,35 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             break;
         }
     }
-    BlendOutcome::Infeasible {
+    ride_a_basis_path(problem, paths).unwrap_or_else(|| BlendOutcome::Infeasible {
         reason:
             "the continuous path kept dipping into a sphere between samples after repeated repair"
                 .into(),
         blocked: Vec::new(),
-    }
+    })
+}
+
+/// The last resort where no QP answers: riding one basis path all along, `w = 1` or `w = 0`
+/// exactly (the states and controls are exact zeros, so nothing is lost to the QP's
+/// tolerances), if its continuous path is safe; of the two, the one farther from the spheres.
+/// Where both ends stand within a micrometre of one sphere and the other basis path passes
+/// inside it, the only free way rides that sphere in a corridor of `w` narrower than the QP
+/// resolves, and riding the basis path is within a part in a million of the optimum.
+fn ride_a_basis_path(problem: &BlendProblem, paths: &BasisPaths) -> Option<BlendOutcome> {
+    let n = problem.samples;
+    let zero = vec![0.0; n];
+    [1.0, 0.0]
+        .into_iter()
+        .map(|w| {
+            let states = vec![[w, 0.0, 0.0, 0.0, 0.0]; n + 1];
+            let clearance = problem
+                .dense_clearance(paths, &states, &zero, DENSE_SPACING_M)
+                .clearance_m;
+            (states, clearance)
+        })
+        .filter(|(_, clearance)| *clearance >= 0.0)
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(states, clearance)| {
+            BlendOutcome::Solved(finish(problem, paths, states, zero.clone(), clearance))
+        })
 }
