@@ -139,9 +139,10 @@ fn check_sqp(problem: &BlendProblem, r: &sqp::SqpResult) -> Result<(), String> {
         let p = paths.blend(problem.u(k), x[0]);
         // The ends do not depend on w (see sqp.rs): they may stand inside a grown sphere.
         let end = k == 0 || k == problem.samples;
-        let inside = !end && problem.subjects.iter().any(|s| {
-            (p - s.position_m).norm_squared() < s.d_min_m * s.d_min_m - sqp::VIOLATION_TOL_M2
-        });
+        let inside = !end
+            && problem.subjects.iter().any(|s| {
+                (p - s.position_m).norm_squared() < s.d_min_m * s.d_min_m - sqp::VIOLATION_TOL_M2
+            });
         if x != claimed || inside || !(-1e-9..=1.0 + 1e-9).contains(&x[0]) {
             return Err(format!("the SQP's sample {k} is not feasible"));
         }
@@ -309,21 +310,13 @@ fn many_random_problems_with_a_blocked_average_are_no_worse_than_the_sqp() {
 /// Compare on `cases` of the director's problems whose average is blocked
 /// (`support/shot_problems.rs`: shots pushed back onto a sphere, ends on or just outside it).
 fn compare_on_directors_problems(cases: u32, seed: Option<u64>) {
-    let (mut runner, rng_seed) = problems::seeded_runner(cases, seed);
     let tally = RefCell::new(Tally::default());
-    let result = runner.run(
-        &shot_problems::blocked_shot_problem_strategy(problems::SAMPLES),
-        |sp| {
-            compare(&sp.problem, &mut tally.borrow_mut())
-                .map_err(|e| TestCaseError::fail(format!("{e}; {sp}")))
-        },
+    shot_problems::check_blocked_shot_problems(
+        cases,
+        seed,
+        |sp| compare(&sp.problem, &mut tally.borrow_mut()),
+        |label| tally.borrow().print(label),
     );
-    tally
-        .borrow()
-        .print(&format!("director's problems with a blocked average (seed {rng_seed})"));
-    if let Err(e) = result {
-        panic!("{e}");
-    }
 }
 
 #[test]

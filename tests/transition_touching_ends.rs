@@ -23,8 +23,9 @@
 //!
 //! The fixtures are the failing shapes found this way, kept with what the solver once said:
 //! ends on a sphere called inside it by rounding, a camera riding a sphere a micrometre out
-//! (both ends on it, the other basis path inside it) called impossible, and plans bent out of
-//! all proportion by repairs next to an end on a sphere (2 to 400 times the reference).
+//! (both ends on it, the other basis path inside it) called impossible, plans bent out of all
+//! proportion by repairs next to an end on a sphere (2 to 28 times the reference), and a
+//! repaired path left grazing a sphere from inside.
 
 #[path = "support/blend_checks.rs"]
 mod blend_checks;
@@ -40,7 +41,6 @@ use std::cell::RefCell;
 use cinepilot::core::transition::blend::{BlendProblem, State, step};
 use cinepilot::core::transition::solver::{BlendOutcome, solve};
 use cinepilot::files::load_problem;
-use proptest::test_runner::TestCaseError;
 
 use blend_checks::{CHECK_SPACING_M, fixture, path_clearance, problem_json, verify_solution};
 
@@ -170,22 +170,16 @@ fn judge(problem: &BlendProblem, tally: &mut Tally) -> Result<(), String> {
 const SEED: u64 = 20261215;
 
 fn judge_director_problems(cases: u32, seed: Option<u64>) {
-    let (mut runner, rng_seed) = problems::seeded_runner(cases, seed);
     let tally = RefCell::new(Tally::default());
-    let result = runner.run(
-        &shot_problems::blocked_shot_problem_strategy(problems::SAMPLES),
+    shot_problems::check_blocked_shot_problems(
+        cases,
+        seed,
         |sp| {
-            judge(&sp.problem, &mut tally.borrow_mut()).map_err(|e| {
-                TestCaseError::fail(format!("{e}; {sp}; problem: {}", problem_json(&sp.problem)))
-            })
+            judge(&sp.problem, &mut tally.borrow_mut())
+                .map_err(|e| format!("{e}; problem: {}", problem_json(&sp.problem)))
         },
+        |label| tally.borrow().print(label),
     );
-    tally
-        .borrow()
-        .print(&format!("director's problems with a blocked average (seed {rng_seed})"));
-    if let Err(e) = result {
-        panic!("{e}");
-    }
 }
 
 #[test]
@@ -199,8 +193,10 @@ fn many_directors_problems_touching_a_sphere() {
     judge_director_problems(10_000, None);
 }
 
-/// The fixtures of this issue, each with what the solver said of it before the fix.
-const FIXTURES: [(&str, &str); 9] = [
+/// The fixtures of this issue, each with what the solver said of it before the fix (main's,
+/// as at dcb0930) and, where the shape was found with only part of the fix in, what that part
+/// alone left wrong.
+const FIXTURES: [(&str, &str); 11] = [
     (
         "end-on-a-sphere.json",
         "infeasible: every blend inside a sphere at sample 50 (the end itself, read a hair \
@@ -227,19 +223,30 @@ const FIXTURES: [(&str, &str); 9] = [
     ),
     (
         "external-to-external-ends-on-spheres.json",
-        "solved, 5.5 times the reference",
+        "infeasible: every blend inside a sphere at sample 50 (the end, by rounding); with \
+         the ends exact but no bound on w_N, 5.5 times the reference",
     ),
     (
         "external-to-external-start-on-a-sphere.json",
-        "solved, 390 times the reference",
+        "infeasible: every blend inside a sphere at sample 0 (the start, by rounding); with \
+         clarabel's default gap tolerance, 1.03 times the reference",
     ),
     (
         "start-on-a-sphere-end-a-millimetre-out.json",
-        "solved, 2.0 times the reference",
+        "solved, 2.0 times the reference (a repair held 0.1 mm out next to the start)",
     ),
     (
         "apex-to-external-end-on-the-sphere.json",
-        "solved, 0.5 times the reference but 220 times the fixed solver's plan",
+        "infeasible: every blend inside a sphere at sample 50 (the end, by rounding)",
+    ),
+    (
+        "external-to-internal-start-on-a-sphere.json",
+        "solved within 0.1%; with the ends exact but no bound on w_0, 28 times the reference",
+    ),
+    (
+        "internal-to-external-above-repaired-without-the-margin.json",
+        "solved within 0.1%; with the ends exact and the repairs held at the sphere once the \
+         plan margin was dropped, the path 2.2e-11 m inside subject 1's sphere at u = 0.877",
     ),
 ];
 
@@ -256,7 +263,11 @@ fn the_fixtures_are_solved_safely_and_no_worse_than_the_reference() {
         );
     }
     tally.print("fixtures");
-    assert_eq!(tally.certified, FIXTURES.len(), "every fixture has a certified plan");
+    assert_eq!(
+        tally.certified,
+        FIXTURES.len(),
+        "every fixture has a certified plan"
+    );
 }
 
 #[test]
@@ -291,8 +302,9 @@ fn a_camera_riding_a_sphere_stays_on_the_basis_path_around_it() {
 #[test]
 fn a_repair_next_to_an_end_on_a_sphere_costs_almost_nothing() {
     // The average dips a few micrometres into the sphere the start stands on, 0.3 mm of arc
-    // after the start, where the basis paths are 3 mm apart. Held 0.1 mm out, the repair bent
-    // the blend to J = 6.4e-5; at the sphere it costs under 1e-7.
+    // after the start, where the basis paths are 3 mm apart. Before the fix a repair held that
+    // point 0.1 mm out and bent the blend to J = 6.4e-5; leaving the start outward (the bound
+    // on w_0) costs under 1e-7.
     let problem = load_problem(&fixture("start-on-a-sphere-end-a-millimetre-out.json")).unwrap();
     let s = blend_checks::solved(&problem);
     assert!(s.objective < 1e-7, "J = {}", s.objective);

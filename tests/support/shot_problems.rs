@@ -73,15 +73,14 @@ fn scene_strategy() -> impl Strategy<Value = Scene> {
         40.0f64..100.0,
     )
         .prop_map(|((sep, bearing, step), sa, sb, fov)| {
-            let make = |name: &str, at: Vec3, (heading, height, d_min): (f64, f64, f64)| {
-                SubjectInput {
+            let make =
+                |name: &str, at: Vec3, (heading, height, d_min): (f64, f64, f64)| SubjectInput {
                     name: name.into(),
                     position_m: [at.x, at.y, height - 0.5 * height / 7.5],
                     gaze: [heading.cos(), heading.sin(), 0.0],
                     height_m: height,
                     d_min_m: d_min + FLIGHT_MARGIN_M,
-                }
-            };
+                };
             let b = Vec3::new(sep * bearing.cos(), sep * bearing.sin(), step);
             SceneInput {
                 fov_max_deg: fov,
@@ -220,4 +219,29 @@ pub fn blocked_shot_problem_strategy(samples: usize) -> impl Strategy<Value = Sh
     shot_problem_strategy(samples).prop_filter("the average dips into a sphere", |sp| {
         super::problems::average_blocked(&sp.problem)
     })
+}
+
+/// Runs `check` on `cases` of the director's problems whose average is blocked, drawn by
+/// `problems::seeded_runner` (see there for `seed`), and passes `report` a label naming the seed
+/// before panicking on the first failure (shrunk), if any. The including test must include
+/// `support/problems.rs` as `problems` too.
+pub fn check_blocked_shot_problems(
+    cases: u32,
+    seed: Option<u64>,
+    check: impl Fn(&ShotProblem) -> Result<(), String>,
+    report: impl FnOnce(&str),
+) {
+    let (mut runner, rng_seed) = super::problems::seeded_runner(cases, seed);
+    let result = runner.run(
+        &blocked_shot_problem_strategy(super::problems::SAMPLES),
+        |sp| {
+            check(&sp).map_err(|e| proptest::test_runner::TestCaseError::fail(format!("{e}; {sp}")))
+        },
+    );
+    report(&format!(
+        "director's problems with a blocked average (seed {rng_seed})"
+    ));
+    if let Err(e) = result {
+        panic!("{e}");
+    }
 }

@@ -114,7 +114,11 @@ fn points(problem: &BlendProblem, growth_m: f64, sub_points: usize) -> Vec<Point
 /// The open interval of `w` that puts `w a + (1 - w) b` inside the sphere of `radius` at `p`.
 fn inside(a: &Vec3, b: &Vec3, p: &Vec3, radius: f64) -> Option<(f64, f64)> {
     let (e, g) = (a - b, b - p);
-    let (ee, eg, gg) = (e.norm_squared(), e.dot(&g), g.norm_squared() - radius * radius);
+    let (ee, eg, gg) = (
+        e.norm_squared(),
+        e.dot(&g),
+        g.norm_squared() - radius * radius,
+    );
     if ee == 0.0 {
         return (gg < 0.0).then_some((f64::NEG_INFINITY, f64::INFINITY));
     }
@@ -296,7 +300,11 @@ fn solve_boxes(
                 if j < 5 {
                     e[j] = 1.0;
                 }
-                let c = if j < 5 { ix(pt.interval, j) } else { iv(pt.interval) };
+                let c = if j < 5 {
+                    ix(pt.interval, j)
+                } else {
+                    iv(pt.interval)
+                };
                 (c, step(&e, v, pt.offset)[0] * scale[j])
             })
             .collect();
@@ -374,7 +382,11 @@ fn keeps(problem: &BlendProblem, pts: &[Point], x0: &State, v: &[f64], tol_m: f6
 /// The best blend for `problem` with the samples kept out of the spheres grown by `growth_m`
 /// (less next to an end, see the module docs) and `sub_points` more points in every interval
 /// kept out of the true spheres, or why none was found.
-pub fn solve(problem: &BlendProblem, growth_m: f64, sub_points: usize) -> Result<Reference, String> {
+pub fn solve(
+    problem: &BlendProblem,
+    growth_m: f64,
+    sub_points: usize,
+) -> Result<Reference, String> {
     let pts = points(problem, growth_m, sub_points);
     let runs = runs(problem, &pts);
     if runs.len() > 12 {

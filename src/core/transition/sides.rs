@@ -236,33 +236,21 @@ pub(super) fn room_m(a: &Vec3, b: &Vec3, subject: &BlendSubject) -> f64 {
     0.5 * (farther - subject.d_min_m).max(0.0)
 }
 
-/// How far a repair may hold a point outside a sphere, as a fraction of the distance between
-/// the basis paths there: a hold `m` moves the gap's bound by about `m / |sigma_A - sigma_B|`
-/// in `w`, so this caps that at about a part in a million of the blend.
-const HOLD_PER_SPREAD: f64 = 1e-6;
-
 /// The site of a repair at offset `s` into interval `k`: the gaps between both spheres'
-/// forbidden intervals of `w` there, each sphere grown by `hold_m` or [`HOLD_PER_SPREAD`] times
-/// the distance between the basis paths, whichever is less; nearest the blend `w` that dipped
-/// in first; `None` when no gap is left.
-///
-/// The hold keeps the repaired stretch a little outside, so a dip the continuous-path check
-/// cannot resolve (shallower than a micrometre between its points) does not stay behind. A hold
-/// in metres alone would cost out of all proportion next to an end that touches a sphere, where
-/// the basis paths nearly meet: 0.1 mm where they are 3 mm apart moved the bound by 0.03 in
-/// `w`, and the plans bent that far came out up to hundreds of times the optimum.
+/// forbidden intervals of `w` there, each sphere grown by `margin_m` (less where the basis paths
+/// leave less room), nearest the blend `w` that dipped in first; `None` when no gap is left.
 pub(super) fn extra_site(
     problem: &BlendProblem,
     paths: &BasisPaths,
     (k, s): (usize, f64),
     w: f64,
-    hold_m: f64,
+    margin_m: f64,
 ) -> Option<ExtraSite> {
     let u = problem.u(k) + s;
     let (a, b) = (paths.a.at(u), paths.b.at(u));
-    let hold_m = hold_m.min(HOLD_PER_SPREAD * (a - b).norm());
     let by_subject = problem.subjects.each_ref().map(|subject| {
-        forbidden_interval(&a, &b, &subject.position_m, subject.d_min_m + hold_m)
+        let radius = subject.d_min_m + margin_m.min(room_m(&a, &b, subject));
+        forbidden_interval(&a, &b, &subject.position_m, radius)
     });
     let mut forbidden: Vec<(f64, f64)> = by_subject.iter().flatten().copied().collect();
     forbidden.sort_by(|x, y| x.0.total_cmp(&y.0));

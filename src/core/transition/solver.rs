@@ -7,10 +7,13 @@
 //! turns the problem into a convex QP with box bounds on `w_k` (`qp`); the choices are explored
 //! best-first with the bound `h sum dist(1/2, [lo_k, hi_k])^2` (no QP can beat it), so usually
 //! one or two QPs are solved. A QP's answer counts only if its exact roll-out keeps every box and
-//! reaches the QP's objective. The spheres are grown by [`PLAN_MARGIN_M`] for the plan; where the
-//! continuous path still dips into a sphere between samples, the blend at the deepest point of
-//! the dip is held in one of the gaps both spheres leave there (a choice explored like a side),
-//! and the problem is solved again.
+//! reaches the QP's objective. At an end that touches a sphere, `w` there is bounded so the path
+//! leaves (or reaches) the camera from outside (`ends`). The spheres are grown by
+//! [`PLAN_MARGIN_M`] for the plan; where the continuous path still dips into a sphere between
+//! samples, the blend at the deepest point of the dip is held in one of the gaps both spheres
+//! leave there (a choice explored like a side), and the problem is solved again. Where no QP
+//! answers at all, riding one basis path all along is tried before calling the problem
+//! infeasible.
 
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
@@ -22,16 +25,21 @@ use crate::core::transition::sides::{
     ExtraSite, boxes_for, describe_blocked, extra_site, gap_choices, lower_bound, room_m, runs,
 };
 
-/// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
-pub const DENSE_SPACING_M: f64 = 0.001;
+/// Spacing of the dense continuous-path check, metres: nearer than this to a sphere the path is
+/// sampled at least this often (the requirement is 1 cm), and five times as often where it
+/// grazes one (`blend::GRAZING_M`).
+pub const DENSE_SPACING_M: f64 = 0.005;
 /// Growth of every sphere for the plan, metres (less where a camera end stands closer to a
 /// sphere than twice this). The exact sample-constrained optimum dips a few millimetres into a
 /// sphere between samples (2.7 mm seen at the defaults); planning 5 mm out usually keeps the
 /// continuous path outside with no repair, and stays inside the 1 cm by which DESIGN's reference
 /// optimum grows every sphere, so the plan is never worse than that reference.
 pub const PLAN_MARGIN_M: f64 = 0.005;
-/// How far outside a sphere a repair holds the deepest point of a dip between samples, at most,
-/// metres (less where the basis paths nearly meet, see `sides::extra_site`).
+/// How far outside a sphere a repair holds the deepest point of a dip between samples, metres
+/// (less where the basis paths leave less room, see `sides::extra_site`): enough for rounding,
+/// small enough not to cost objective. Kept when the plan margin is dropped: a repair held at
+/// the sphere itself leaves the repaired stretch touching it, with dips too shallow for the
+/// continuous-path check to find (2e-11 m seen).
 const REPAIR_HOLD_M: f64 = 1e-4;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
@@ -248,8 +256,8 @@ fn faithful(
 ) -> bool {
     let h = problem.h();
     let rolled = objective(&roll_out(&answer.x0, &answer.v, h), h, problem.lambda);
-    // The QP's objective is its value plus the constant `h (N + 1) / 4`, which it only knows to
-    // about 1e-8 of that constant.
+    // Slack for the QP's own accuracy, kept from when its objective was `J - h (N + 1) / 4` (see
+    // `qp`), known to about 1e-8 of that constant.
     let slack = 1e-8 * h * (problem.samples + 1) as f64 / 4.0;
     keeps_boxes(problem, &answer.x0, &answer.v, boxes, extras)
         && rolled <= answer.objective * (1.0 + 1e-4) + slack
@@ -328,8 +336,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             if let Some(&(c, s)) = deepest.filter(|(c, _)| *c < 0.0) {
                 debug_assert!(c < 0.0);
                 let w_dip = step(&w[k], v[k], s)[0];
-                let hold_m = REPAIR_HOLD_M;
-                if let Some(site) = extra_site(problem, paths, (k, s), w_dip, hold_m) {
+                if let Some(site) = extra_site(problem, paths, (k, s), w_dip, REPAIR_HOLD_M) {
                     sites.push(site);
                     added = true;
                 }
