@@ -211,12 +211,13 @@ fn interval_speed_bound(
     (w1_bound * gap_bound + weights * basis_speed).max(1e-9)
 }
 
-/// Nearer than this to a sphere's surface (outside or in), metres, the dense walk takes steps of [`GRAZING_STEP`] of its
-/// spacing: a path this close to a sphere may dip into it between points a full spacing apart
-/// (by up to their sagitta: a micrometre for a 5 mm step at a 3 m sphere, 6 µm at a 0.5 m one,
-/// and under this for any sphere wider than 3 cm), and plans that ride a sphere or leave a
-/// camera standing on one graze it for long stretches. (Deeper inside, the walk only has to find
-/// the dip, and a full spacing does: finer steps there took the median solve from 1.5 to 2.3 ms.)
+/// Nearer than this to a sphere's surface (outside or in), metres, the dense walk takes steps
+/// of [`GRAZING_STEP`] of its spacing: a path this close to a sphere may dip into it between
+/// points a full spacing apart (by up to their sagitta: a micrometre for a 5 mm step at a 3 m
+/// sphere, 6 µm at a 0.5 m one, and under this for any sphere wider than 3 cm), and plans that
+/// ride a sphere or leave a camera standing on one graze it for long stretches. Deeper inside,
+/// the walk only has to find the dip, and a full spacing does (finer steps there took the median
+/// solve from 1.5 to 2.3 ms).
 pub const GRAZING_M: f64 = 1e-4;
 /// The dense walk's step where it grazes a sphere, as a fraction of its spacing.
 pub const GRAZING_STEP: f64 = 0.2;

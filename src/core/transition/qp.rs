@@ -4,12 +4,6 @@
 //! minimise `J = h sum_k [(w_k - 1/2)^2 + lambda (w''''_k)^2]`
 //! subject to `lo_k <= w_k <= hi_k` and `|v_k| <= v_max`.
 //!
-//! Both formulations below solve for the deviation `y = w - 1/2` (a constant blend is a state
-//! like any other: equal coefficients, zero derivatives and controls), so the QP's objective is
-//! `J` itself, with no linear term, and clarabel's tolerances apply to `J`. Solved for `w`, the
-//! objective would be `J - h (N + 1) / 4`, about `-1/4`, and a tolerance relative to that is a
-//! few percent of the `J` of a plan that barely bends (`1e-7`, next to an end on a sphere).
-//!
 //! Two exact formulations of the same QP. In B-spline coefficients (see `spline`) there are only
 //! `N + 5` variables, no equalities and banded rows: the fast one, well conditioned while `N` is
 //! moderate. Its Hessian's conditioning grows like `lambda h^-8` and its `v` rows like `h^5`, so
@@ -175,9 +169,11 @@ impl Rows {
     }
 }
 
-/// clarabel's duality-gap tolerance, absolute and relative: the objective is `J` (see the
-/// module docs), below 1 where clarabel's relative gap is the absolute one, and its default
-/// (1e-8) is a few percent of the `J` of a plan that barely bends.
+/// clarabel's duality-gap tolerance, absolute and relative (it stops at whichever is met). The
+/// QP's objective is `J - h (N + 1) / 4` (the constant of `(w - 1/2)^2` is left out), about
+/// `-1/4`, so either way the gap is absolute in `J`: at clarabel's defaults (1e-8) a plan that
+/// barely bends next to an end on a sphere (`J = 1.6e-7`) came out 3% over the optimum. At
+/// 1e-12 the gap is under a thousandth of a percent of such a plan.
 const GAP_TOL: f64 = 1e-12;
 
 fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
@@ -220,13 +216,16 @@ fn spline_data(
     let value_row = cardinal.at_knot[0];
     let fourth_row = cardinal.at_knot[4].map(|x| x / h.powi(4));
     let mut hessian = BandHessian::new(size);
+    let mut q = vec![0.0; size];
     for k in 0..=n {
         hessian.add_outer(k, &value_row, 2.0 * h);
         if problem.lambda > 0.0 {
             hessian.add_outer(k, &fourth_row, 2.0 * h * problem.lambda);
         }
+        for (i, a) in value_row.iter().enumerate() {
+            q[k + i] -= h * a;
+        }
     }
-    let q = vec![0.0; size];
     // `w_k <= hi_k` and `-w_k <= -lo_k` for every sample, then `|v_k| <= v_max` scaled by `h^5`
     // (so every row has entries of order one).
     let mut rows = Rows::default();
@@ -281,12 +280,13 @@ fn chain_data(
     let scale = |j: usize| chain_scale(h, j, scaled);
     let fourth_weight = 2.0 * h * problem.lambda / scale(4).powi(2);
     let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+    let mut q = vec![0.0; nx + n];
     for k in 0..=n {
         pr.extend([xi(k, 0), xi(k, 4)]);
         pc.extend([xi(k, 0), xi(k, 4)]);
         pv.extend([2.0 * h, fourth_weight]);
+        q[xi(k, 0)] = -h;
     }
-    let q = vec![0.0; nx + n];
     let p = CscMatrix::new_from_triplets(nx + n, nx + n, pr, pc, pv);
     // x_{k+1,m} = sum_j h^(j-m)/(j-m)! x_{k,j}: in scaled variables each coefficient is
     // multiplied by scale(j) / scale(m).
@@ -349,9 +349,8 @@ fn rhs(
                         .iter(),
                 )
                 .flat_map(|&(lo, hi)| {
-                    // In the deviation y = w - 1/2.
                     let (lo, hi) = inner(lo, hi);
-                    [hi - 0.5, 0.5 - lo]
+                    [hi, -lo]
                 }),
         )
         .chain(std::iter::repeat_n(v_bound, 2 * problem.samples))
@@ -436,10 +435,10 @@ impl BoxQp {
         let n = problem.samples;
         let h = problem.h();
         let z = &self.solver.solution.x;
-        // J = 1/2 y'Py in the deviation y = w - 1/2.
-        let objective = self.solver.solution.obj_val;
+        // J = 1/2 z'Pz + q'z + h (N + 1) / 4: the constant of (w - 1/2)^2 was left out of q.
+        let objective = self.solver.solution.obj_val + h * (n + 1) as f64 / 4.0;
         let clamp = |v: f64| v.clamp(-problem.v_max, problem.v_max);
-        let (mut x0, v): (State, Vec<f64>) = match self.formulation {
+        let (x0, v) = match self.formulation {
             Formulation::Spline => (
                 self.cardinal.state(z, 0, h),
                 (0..n)
@@ -455,7 +454,6 @@ impl BoxQp {
                 (x0, v)
             }
         };
-        x0[0] += 0.5;
         Ok(QpAnswer { x0, v, objective })
     }
 }

@@ -256,8 +256,8 @@ fn faithful(
 ) -> bool {
     let h = problem.h();
     let rolled = objective(&roll_out(&answer.x0, &answer.v, h), h, problem.lambda);
-    // Slack for the QP's own accuracy, kept from when its objective was `J - h (N + 1) / 4` (see
-    // `qp`), known to about 1e-8 of that constant.
+    // The QP's objective is its value plus the constant `h (N + 1) / 4`, which it only knows to
+    // about 1e-8 of that constant.
     let slack = 1e-8 * h * (problem.samples + 1) as f64 / 4.0;
     keeps_boxes(problem, &answer.x0, &answer.v, boxes, extras)
         && rolled <= answer.objective * (1.0 + 1e-4) + slack
