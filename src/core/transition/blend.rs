@@ -165,7 +165,9 @@ pub fn forbidden_interval(a: &Vec3, b: &Vec3, p: &Vec3, radius: f64) -> Option<(
     let eg = e.dot(&g);
     let c = g.norm_squared() - radius * radius;
     if ee <= 1e-24 {
-        return (c < 0.0).then_some((f64::NEG_INFINITY, f64::INFINITY));
+        // The basis points meet (an end of the move): inside or not whatever `w`, judged by the
+        // distance itself, as `BlendProblem::validate` judges the ends.
+        return (g.norm() < radius).then_some((f64::NEG_INFINITY, f64::INFINITY));
     }
     let disc = eg * eg - ee * c;
     if disc <= 0.0 {
@@ -208,6 +210,17 @@ fn interval_speed_bound(
     let weights = w_bound + (1.0 + w_bound);
     (w1_bound * gap_bound + weights * basis_speed).max(1e-9)
 }
+
+/// Nearer than this to a sphere's surface (outside or in), metres, the dense walk takes steps
+/// of [`GRAZING_STEP`] of its spacing: a path this close to a sphere may dip into it between
+/// points a full spacing apart (by up to their sagitta: a micrometre for a 5 mm step at a 3 m
+/// sphere, 6 µm at a 0.5 m one, and under this for any sphere wider than 3 cm), and plans that
+/// ride a sphere or leave a camera standing on one graze it for long stretches. Deeper inside,
+/// the walk only has to find the dip, and a full spacing does (finer steps there took the median
+/// solve from 1.5 to 2.3 ms).
+pub const GRAZING_M: f64 = 1e-4;
+/// The dense walk's step where it grazes a sphere, as a fraction of its spacing.
+pub const GRAZING_STEP: f64 = 0.2;
 
 /// A solved blend: the states, controls, objective and sampled path.
 #[derive(Clone, Debug, PartialEq)]
@@ -254,8 +267,10 @@ impl BlendProblem {
     /// it. The walk steps by `max(c, spacing_m)` of arc length, converted to `u` with a rigorous
     /// bound on the path's speed over the interval, so where the path is farther than
     /// `spacing_m` from every sphere it is certified outside, and nearer it is sampled at least
-    /// every `spacing_m`. (A minimum between samples can be missed by at most the sagitta of one
-    /// `spacing_m` step, which a 5 mm step keeps far below a micrometre.)
+    /// every `spacing_m`, and where it grazes a sphere (nearer than [`GRAZING_M`]) every fifth
+    /// of that. A dip between two walk points is missed only if both are nearer the sphere than
+    /// the step's sagitta, `step^2 / (8 R)` for a sphere of radius `R`: a micrometre for a 5 mm
+    /// step at a 3 m sphere, so the grazing stretches are walked in 1 mm steps (40 nm).
     pub fn dense_minima(
         &self,
         paths: &BasisPaths,
@@ -287,7 +302,9 @@ impl BlendProblem {
                 let mut minima = [(f64::INFINITY, 0.0); 2];
                 let mut s = 0.0;
                 loop {
-                    let p = paths.blend(u0 + s, step(&states[k], v[k], s)[0]);
+                    // The interval's end at its sample's own `u` (exactly 1 at the last).
+                    let u = if s >= h { self.u(k + 1) } else { u0 + s };
+                    let p = paths.blend(u, step(&states[k], v[k], s)[0]);
                     let mut nearest = f64::INFINITY;
                     for (m, subject) in minima.iter_mut().zip(&self.subjects) {
                         let c = (p - subject.position_m).norm() - subject.d_min_m;
@@ -299,7 +316,12 @@ impl BlendProblem {
                     if s >= h {
                         break;
                     }
-                    s = (s + nearest.max(spacing_m) / speed).min(h);
+                    let step_m = if nearest.abs() < GRAZING_M {
+                        nearest.max(spacing_m * GRAZING_STEP)
+                    } else {
+                        nearest.max(spacing_m)
+                    };
+                    s = (s + step_m / speed).min(h);
                 }
                 minima
             })

@@ -20,8 +20,18 @@ use clarabel::solver::{
 use crate::core::transition::blend::{BlendProblem, State};
 use crate::core::transition::spline::Cardinal;
 
-/// Margin kept from each box bound in `w`, so the rolled-out states keep the bounds.
-const BOX_MARGIN: f64 = 1e-6;
+/// Margin kept from each box bound in `w`, so the rolled-out states keep the bounds; a box
+/// narrower than four margins keeps a quarter of its width from each bound instead.
+const BOX_MARGIN: f64 = 1e-7;
+
+/// The QP's bounds for the box `[lo, hi]`: [`BOX_MARGIN`] inside each bound, or a quarter of
+/// the width where the box is narrower than four margins. A fixed margin would empty the boxes
+/// of a camera that rides a sphere a micrometre out (both ends on it, the other basis path
+/// inside it), and the QP would call that move impossible.
+fn inner(lo: f64, hi: f64) -> (f64, f64) {
+    let margin = BOX_MARGIN.min(0.25 * (hi - lo));
+    (lo + margin, hi - margin)
+}
 
 /// Upper-triangle triplets of `P`, accumulated in a band of width 5 (coefficients more than four
 /// apart never meet in one sample).
@@ -159,6 +169,13 @@ impl Rows {
     }
 }
 
+/// clarabel's duality-gap tolerance, absolute and relative (it stops at whichever is met). The
+/// QP's objective is `J - h (N + 1) / 4` (the constant of `(w - 1/2)^2` is left out), about
+/// `-1/4`, so either way the gap is absolute in `J`: at clarabel's defaults (1e-8) a plan that
+/// barely bends next to an end on a sphere (`J = 1.6e-7`) came out 3% over the optimum. At
+/// 1e-12 the gap is under a thousandth of a percent of such a plan.
+const GAP_TOL: f64 = 1e-12;
+
 fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
     // Presolve and zero-dropping off so `b` can be updated in place. For the spline, little
     // static regularisation and no iterative refinement: clarabel's default regularisation
@@ -169,7 +186,9 @@ fn settings(formulation: Formulation) -> Option<DefaultSettings<f64>> {
     builder
         .verbose(false)
         .presolve_enable(false)
-        .input_sparse_dropzeros(false);
+        .input_sparse_dropzeros(false)
+        .tol_gap_abs(GAP_TOL)
+        .tol_gap_rel(GAP_TOL);
     match formulation {
         Formulation::Spline => {
             builder
@@ -329,7 +348,10 @@ fn rhs(
                         .collect::<Vec<_>>()
                         .iter(),
                 )
-                .flat_map(|&(lo, hi)| [hi - BOX_MARGIN, -(lo + BOX_MARGIN)]),
+                .flat_map(|&(lo, hi)| {
+                    let (lo, hi) = inner(lo, hi);
+                    [hi, -lo]
+                }),
         )
         .chain(std::iter::repeat_n(v_bound, 2 * problem.samples))
         .collect()

@@ -18,9 +18,10 @@ pub(super) struct Run {
     pub(super) intervals: Vec<(f64, f64)>,
 }
 
-/// Per-sample box `[lo_k, hi_k]` for one choice of sides, or `None` if the sides conflict.
-pub(super) fn boxes_for(runs: &[Run], choice: u64, samples: usize) -> Option<Vec<(f64, f64)>> {
-    let mut boxes = vec![(0.0_f64, 1.0_f64); samples + 1];
+/// Per-sample box `[lo_k, hi_k]` for one choice of sides, narrowing `base` (the boxes before
+/// any side is chosen), or `None` if the sides conflict.
+pub(super) fn boxes_for(runs: &[Run], choice: u64, base: &[(f64, f64)]) -> Option<Vec<(f64, f64)>> {
+    let mut boxes = base.to_vec();
     for (r, run) in runs.iter().enumerate() {
         let above = choice >> r & 1 == 1;
         for (j, &(lo, hi)) in run.intervals.iter().enumerate() {

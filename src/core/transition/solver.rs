@@ -7,21 +7,27 @@
 //! turns the problem into a convex QP with box bounds on `w_k` (`qp`); the choices are explored
 //! best-first with the bound `h sum dist(1/2, [lo_k, hi_k])^2` (no QP can beat it), so usually
 //! one or two QPs are solved. A QP's answer counts only if its exact roll-out keeps every box and
-//! reaches the QP's objective. The spheres are grown by [`PLAN_MARGIN_M`] for the plan; where the
-//! continuous path still dips into a sphere between samples, the blend at the deepest point of
-//! the dip is held in one of the gaps both spheres leave there (a choice explored like a side),
-//! and the problem is solved again.
+//! reaches the QP's objective. At an end that touches a sphere, `w` there is bounded so the path
+//! leaves (or reaches) the camera from outside (`ends`). The spheres are grown by
+//! [`PLAN_MARGIN_M`] for the plan; where the continuous path still dips into a sphere between
+//! samples, the blend at the deepest point of the dip is held in one of the gaps both spheres
+//! leave there (a choice explored like a side), and the problem is solved again. Where no QP
+//! answers at all, riding one basis path all along is tried before calling the problem
+//! infeasible.
 
 use crate::core::transition::basis::BasisPaths;
 use crate::core::transition::blend::{
     BlendProblem, BlendSolution, State, objective, roll_out, step,
 };
+use crate::core::transition::ends::end_boxes;
 use crate::core::transition::qp::{BoxQp, ExtraPoint, Formulation, QpAnswer, QpFailure};
 use crate::core::transition::sides::{
     ExtraSite, boxes_for, describe_blocked, extra_site, gap_choices, lower_bound, room_m, runs,
 };
 
-/// Spacing of the dense continuous-path check, metres (the requirement is 1 cm).
+/// Spacing of the dense continuous-path check, metres: nearer than this to a sphere the path is
+/// sampled at least this often (the requirement is 1 cm), and five times as often where it
+/// grazes one (`blend::GRAZING_M`).
 pub const DENSE_SPACING_M: f64 = 0.005;
 /// Growth of every sphere for the plan, metres (less where a camera end stands closer to a
 /// sphere than twice this). The exact sample-constrained optimum dips a few millimetres into a
@@ -29,10 +35,12 @@ pub const DENSE_SPACING_M: f64 = 0.005;
 /// continuous path outside with no repair, and stays inside the 1 cm by which DESIGN's reference
 /// optimum grows every sphere, so the plan is never worse than that reference.
 pub const PLAN_MARGIN_M: f64 = 0.005;
-/// How far outside a sphere a repair holds the deepest point of a dip between samples, metres:
-/// enough for rounding, small enough not to cost objective (the sample margin already keeps most
-/// of the path 5 mm out).
-const REPAIR_MARGIN_M: f64 = 1e-4;
+/// How far outside a sphere a repair holds the deepest point of a dip between samples, metres
+/// (less where the basis paths leave less room, see `sides::extra_site`): enough for rounding,
+/// small enough not to cost objective. Kept when the plan margin is dropped: a repair held at
+/// the sphere itself leaves the repaired stretch touching it, with dips too shallow for the
+/// continuous-path check to find (2e-11 m seen).
+const REPAIR_HOLD_M: f64 = 1e-4;
 /// Repairs of the continuous path before giving up.
 const MAX_REPAIRS: usize = 20;
 /// Most runs of biting samples whose sides are enumerated (2^12 = 4096 combinations).
@@ -64,6 +72,7 @@ fn best_blend(
     problem: &BlendProblem,
     paths: &BasisPaths,
     radii: &[Vec<f64>; 2],
+    base: &[(f64, f64)],
     sites: &[ExtraSite],
 ) -> Result<(State, Vec<f64>, f64), BlendOutcome> {
     let runs = runs(problem, paths, radii)?;
@@ -81,7 +90,7 @@ fn best_blend(
         let sides = 1usize << runs.len();
         let mut out: Vec<Candidate> = Vec::new();
         for c in 0..sides as u64 {
-            if let Some(boxes) = boxes_for(&runs, c, problem.samples) {
+            if let Some(boxes) = boxes_for(&runs, c, base) {
                 let bound = lower_bound(&boxes, h);
                 for extras in gap_choices(sites, &runs, c, (max_choices / sides).max(1)) {
                     out.push((bound, boxes.clone(), extras));
@@ -288,6 +297,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             })
             .collect()
     });
+    let base = end_boxes(problem, paths);
     let mut margin_m = PLAN_MARGIN_M;
     let mut sites: Vec<ExtraSite> = Vec::new();
     let mut retried = false;
@@ -297,7 +307,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 .map(|k| problem.subjects[i].d_min_m + margin_m.min(room[i][k]))
                 .collect()
         });
-        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &sites) {
+        let (x0, v, _) = match best_blend(qp, problem, paths, &radii, &base, &sites) {
             Ok(b) => b,
             // The margin, or a side chosen for a repair, may be what blocks, not the spheres
             // themselves: try without them before saying so.
@@ -307,7 +317,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
                 sites.clear();
                 continue;
             }
-            Err(outcome) => return outcome,
+            Err(outcome) => return ride_a_basis_path(problem, paths).unwrap_or(outcome),
         };
         let w = roll_out(&x0, &v, h);
         let minima = problem.dense_minima_at(paths, &w, &v, DENSE_SPACING_M);
@@ -326,8 +336,7 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             if let Some(&(c, s)) = deepest.filter(|(c, _)| *c < 0.0) {
                 debug_assert!(c < 0.0);
                 let w_dip = step(&w[k], v[k], s)[0];
-                let hold_m = REPAIR_MARGIN_M.min(margin_m);
-                if let Some(site) = extra_site(problem, paths, (k, s), w_dip, hold_m) {
+                if let Some(site) = extra_site(problem, paths, (k, s), w_dip, REPAIR_HOLD_M) {
                     sites.push(site);
                     added = true;
                 }
@@ -337,10 +346,35 @@ fn repair_loop(qp: &mut QpCache, problem: &BlendProblem, paths: &BasisPaths) -> 
             break;
         }
     }
-    BlendOutcome::Infeasible {
+    ride_a_basis_path(problem, paths).unwrap_or_else(|| BlendOutcome::Infeasible {
         reason:
             "the continuous path kept dipping into a sphere between samples after repeated repair"
                 .into(),
         blocked: Vec::new(),
-    }
+    })
+}
+
+/// The last resort where no QP answers: riding one basis path all along, `w = 1` or `w = 0`
+/// exactly (the states and controls are exact zeros, so nothing is lost to the QP's
+/// tolerances), if its continuous path is safe; of the two, the one farther from the spheres.
+/// Where both ends stand within a micrometre of one sphere and the other basis path passes
+/// inside it, the only free way rides that sphere in a corridor of `w` narrower than the QP
+/// resolves, and riding the basis path is within a part in a million of the optimum.
+fn ride_a_basis_path(problem: &BlendProblem, paths: &BasisPaths) -> Option<BlendOutcome> {
+    let n = problem.samples;
+    let zero = vec![0.0; n];
+    [1.0, 0.0]
+        .into_iter()
+        .map(|w| {
+            let states = vec![[w, 0.0, 0.0, 0.0, 0.0]; n + 1];
+            let clearance = problem
+                .dense_clearance(paths, &states, &zero, DENSE_SPACING_M)
+                .clearance_m;
+            (states, clearance)
+        })
+        .filter(|(_, clearance)| *clearance >= 0.0)
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(states, clearance)| {
+            BlendOutcome::Solved(finish(problem, paths, states, zero.clone(), clearance))
+        })
 }
