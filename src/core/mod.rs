@@ -7,10 +7,12 @@
 pub mod attitude;
 pub mod estimation;
 pub mod flight;
+pub mod framing;
 pub mod geometry;
 pub mod model;
 pub mod plan;
 pub mod projection;
 pub mod shots;
+pub mod stats;
 pub mod timing;
 pub mod transition;

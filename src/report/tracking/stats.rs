@@ -5,16 +5,7 @@
 //! the samples at or below it), so CEP95 is a sample radius, as a field test would report it;
 //! the standard deviation is the sample one (n - 1). Empty inputs give NaN, never a panic.
 
-/// The nearest-rank `fraction` quantile (0 < fraction <= 1) of `values`; NaN when empty.
-pub fn percentile(values: &[f64], fraction: f64) -> f64 {
-    if values.is_empty() {
-        return f64::NAN;
-    }
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let rank = (fraction * sorted.len() as f64).ceil() as usize;
-    sorted[rank.clamp(1, sorted.len()) - 1]
-}
+pub use crate::core::stats::percentile;
 
 /// CEP95: the radius of the circle about the truth holding 95% of the horizontal errors
 /// (`radii_m`, each `hypot(east, north)`), metres.
