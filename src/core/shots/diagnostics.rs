@@ -119,6 +119,9 @@ pub struct Shot {
     pub heads_below_eye_line: f64,
     /// The framed point (primary eye point, or the mean eye point) on screen.
     pub framed_screen: ScreenPoint,
+    /// Where the composition puts the framed point on the frame (DESIGN section 4's target, on
+    /// the side the shot chose): what the framing error is measured against.
+    pub framed_target: (f64, f64),
     pub subjects: [SubjectView; 2],
     pub warnings: Vec<ShotWarning>,
 }
@@ -144,6 +147,7 @@ pub(super) struct Described<'a> {
     pub cropped: bool,
     pub widened: bool,
     pub framed_m: crate::core::geometry::Vec3,
+    pub framed_target: (f64, f64),
     pub head_height_m: f64,
     /// Heads below the eye line the shot size asks for.
     pub nominal_heads: f64,
@@ -224,6 +228,7 @@ pub(super) fn describe(d: Described<'_>) -> Shot {
         widened: d.widened,
         heads_below_eye_line: heads,
         framed_screen,
+        framed_target: d.framed_target,
         subjects,
         warnings,
     }

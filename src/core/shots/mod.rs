@@ -78,8 +78,10 @@ struct Composed {
     basis: CameraBasis,
     look_from_m: Vec3,
     tan_half_h: f64,
-    /// The framed point (primary eye point, or mean eye point) and its depth.
+    /// The framed point (primary eye point, or mean eye point), its target on the frame and
+    /// its depth.
     framed_m: Vec3,
+    target: (f64, f64),
     depth_m: f64,
     /// Depth at which the uncropped frame has the shot's size (after any widening).
     reference_depth_m: f64,
@@ -164,6 +166,7 @@ pub fn compose(
         cropped: composed.depth_m > composed.reference_depth_m,
         widened: composed.widened,
         framed_m: composed.framed_m,
+        framed_target: composed.target,
         head_height_m,
         nominal_heads: setting.heads,
         framed_subjects,
@@ -362,6 +365,7 @@ impl Setting<'_> {
                     look_from_m: c,
                     tan_half_h: th,
                     framed_m: framed,
+                    target,
                     depth_m: depth,
                     reference_depth_m: reference,
                     widened,
@@ -439,6 +443,7 @@ impl Setting<'_> {
             look_from_m: pose.look_from_m,
             tan_half_h: pose.tan_half_h,
             framed_m: primary_eye,
+            target: (x1, ty),
             depth_m: pose.depth_m,
             reference_depth_m: problem.desired_depth_m,
             widened: false,
