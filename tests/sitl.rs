@@ -39,10 +39,15 @@ fn setup(instance: u32) -> SitlSetup {
 
 /// `fly` against `sitl`: the dance duet, take off to 3 m, then `to`, shot by shot.
 fn fly(sitl: &Sitl, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
+    fly_vehicle(&sitl.url(), dir, to)
+}
+
+/// `fly` against the vehicle at `url`, as [`fly`] does.
+fn fly_vehicle(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
     let base = [ORIGIN.lat_deg, ORIGIN.lon_deg, ORIGIN.height_m].map(|v| v.to_string());
     let mut args: Vec<String> = [
         "--vehicle",
-        &sitl.url(),
+        url,
         "--base",
         &base[0],
         &base[1],
@@ -399,29 +404,7 @@ fn the_simulated_solo_flies_the_same_move_as_the_real_autopilot() {
     let sim = SoloServer::spawn(config).expect("sim");
     let sim_dir = temp_dir::TempDir::new("sitl", "compare_sim");
     let url = format!("udpout:{}", sim.local_addr());
-    let mut args = vec![];
-    let base = [ORIGIN.lat_deg, ORIGIN.lon_deg, ORIGIN.height_m].map(|v| v.to_string());
-    for a in [
-        "--vehicle",
-        &url,
-        "--base",
-        &base[0],
-        &base[1],
-        &base[2],
-        "--scene",
-        "assets/scenes/dance-duet.toml",
-        "--takeoff",
-        "3",
-        "--tlog-dir",
-        &sim_dir.0.display().to_string(),
-        "--to",
-        "apex",
-        "--to",
-        "internal",
-    ] {
-        args.push(a.to_string());
-    }
-    let simulated = compared(Fly::spawn(&args), &|| {
+    let simulated = compared(fly_vehicle(&url, &sim_dir, &["apex", "internal"]), &|| {
         let t = sim.truth();
         Some((t.position_m, t.velocity_m_s))
     });

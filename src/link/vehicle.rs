@@ -107,6 +107,17 @@ pub struct Home {
     pub alt_msl_m: f64,
 }
 
+impl Home {
+    /// From MAVLink's integers: degrees times 1e7 and millimetres above mean sea level.
+    fn from_mavlink(latitude_e7: i32, longitude_e7: i32, altitude_mm: i32) -> Self {
+        Self {
+            lat_deg: f64::from(latitude_e7) * 1e-7,
+            lon_deg: f64::from(longitude_e7) * 1e-7,
+            alt_msl_m: f64::from(altitude_mm) / 1000.0,
+        }
+    }
+}
+
 /// SYS_STATUS's sensor bits: which sensors and checks the autopilot has, uses and finds healthy
 /// (`MAV_SYS_STATUS_SENSOR`, including `MAV_SYS_STATUS_PREARM_CHECK`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -273,24 +284,11 @@ impl VehicleState {
                 );
             }
             MavMessage::HOME_POSITION(h) => {
-                self.home = stamp(
-                    at,
-                    Home {
-                        lat_deg: f64::from(h.latitude) * 1e-7,
-                        lon_deg: f64::from(h.longitude) * 1e-7,
-                        alt_msl_m: f64::from(h.altitude) / 1000.0,
-                    },
-                );
+                self.home = stamp(at, Home::from_mavlink(h.latitude, h.longitude, h.altitude));
             }
             MavMessage::GPS_GLOBAL_ORIGIN(o) => {
-                self.ekf_origin = stamp(
-                    at,
-                    Home {
-                        lat_deg: f64::from(o.latitude) * 1e-7,
-                        lon_deg: f64::from(o.longitude) * 1e-7,
-                        alt_msl_m: f64::from(o.altitude) / 1000.0,
-                    },
-                );
+                self.ekf_origin =
+                    stamp(at, Home::from_mavlink(o.latitude, o.longitude, o.altitude));
             }
             MavMessage::EKF_STATUS_REPORT(e) => self.ekf_flags = stamp(at, e.flags.bits()),
             MavMessage::GIMBAL_DEVICE_ATTITUDE_STATUS(g) => {

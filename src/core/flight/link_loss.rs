@@ -249,15 +249,22 @@ impl Excursion {
                 }
             })
             .fold(f64::INFINITY, |a, b| if b.is_nan() { b } else { a.min(b) });
-        if clearance == f64::INFINITY {
-            return 0.0;
-        }
-        let room = reach + clearance;
-        if room.is_nan() || room <= 0.0 {
-            return f64::INFINITY;
-        }
-        reach / room
+        usage_of_reach(reach, clearance)
     }
+}
+
+/// A run's usage of its room: its length `reach_m` over its length plus `clearance_m`, its
+/// clearance to the spheres (1 where it just touches one); 0 with no spheres to keep out of,
+/// infinite where it ends inside one or anything is NaN.
+fn usage_of_reach(reach_m: f64, clearance_m: f64) -> f64 {
+    if clearance_m == f64::INFINITY {
+        return 0.0;
+    }
+    let room = reach_m + clearance_m;
+    if room.is_nan() || room <= 0.0 {
+        return f64::INFINITY;
+    }
+    reach_m / room
 }
 
 /// Distance from `c` to the closest point of the segment `a..b`, metres.
@@ -317,14 +324,7 @@ fn abort_usage(setpoint: &Setpoint, link: &LinkProfile, subjects: &[BlendSubject
         .iter()
         .map(|s| segment_distance_m(&from, &to, &s.position_m) - s.d_min_m)
         .fold(f64::INFINITY, |a, b| if b.is_nan() { b } else { a.min(b) });
-    if clearance == f64::INFINITY {
-        return 0.0;
-    }
-    let room = reach + clearance;
-    if room.is_nan() || room <= 0.0 {
-        return f64::INFINITY;
-    }
-    reach / room
+    usage_of_reach(reach, clearance)
 }
 
 /// The rule's usage for `setpoint`: the larger of the link-loss excursion's
