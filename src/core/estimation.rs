@@ -11,6 +11,10 @@
 
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector6};
 
+/// The safety sphere grows by this many one-sigma position uncertainties (three: the person is
+/// inside the grown sphere with better than 99% confidence per axis).
+pub const UNCERTAINTY_SIGMAS: f64 = 3.0;
+
 use crate::core::geometry::Vec3;
 
 type Matrix3x6 = SMatrix<f64, 3, 6>;

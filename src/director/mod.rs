@@ -10,6 +10,7 @@
 //! ([`default_tlog_dir`]).
 
 pub mod field;
+pub mod live;
 pub mod pose;
 pub mod service;
 pub mod snapshot;

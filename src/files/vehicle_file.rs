@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::core::flight::link_profile::{GimbalProtocol, LinkProfile};
+use crate::core::flight::live_params::{LiveParams, YieldOrder};
 use crate::core::flight::profile::{CinematicLimits, Geofence, InvalidVehicle, VehicleProfile};
 use crate::core::model::{FieldPath, InvalidField};
 use crate::files::FileError;
@@ -41,6 +42,8 @@ struct VehicleDoc {
     cinematic: CinematicDoc,
     #[serde(default)]
     link: LinkDoc,
+    #[serde(default)]
+    live: LiveDoc,
 }
 
 #[derive(Deserialize)]
@@ -56,6 +59,92 @@ struct GeofenceDoc {
 struct CinematicDoc {
     max_camera_yaw_rate_deg_s: f64,
     max_gimbal_rate_deg_s: f64,
+}
+
+/// The `[live]` table (how live shots follow moving subjects); a field left out takes
+/// `LiveParams::default()`'s value. Angles in degrees.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct LiveDoc {
+    deadband_m: f64,
+    gaze_deadband_deg: f64,
+    standing_speed_m_s: f64,
+    moving_speed_m_s: f64,
+    lead_s: f64,
+    aim_lead_s: f64,
+    follow_bandwidth_rad_s: f64,
+    max_speed_m_s: f64,
+    max_acceleration_m_s2: f64,
+    max_jerk_m_s3: f64,
+    escape_jerk_m_s3: f64,
+    max_angular_acceleration_deg_s2: f64,
+    aim_bandwidth_rad_s: f64,
+    max_zoom_rate_deg_s: f64,
+    subject_speed_uncertainty_m_s: f64,
+    after_stop_s: f64,
+    yield_order: YieldOrderDoc,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
+enum YieldOrderDoc {
+    SizeFirst,
+    PlacementFirst,
+}
+
+impl Default for LiveDoc {
+    fn default() -> Self {
+        let p = LiveParams::default();
+        Self {
+            deadband_m: p.deadband_m,
+            gaze_deadband_deg: p.gaze_deadband_rad.to_degrees(),
+            standing_speed_m_s: p.standing_speed_m_s,
+            moving_speed_m_s: p.moving_speed_m_s,
+            lead_s: p.lead_s,
+            aim_lead_s: p.aim_lead_s,
+            follow_bandwidth_rad_s: p.follow_bandwidth_rad_s,
+            max_speed_m_s: p.max_speed_m_s,
+            max_acceleration_m_s2: p.max_acceleration_m_s2,
+            max_jerk_m_s3: p.max_jerk_m_s3,
+            escape_jerk_m_s3: p.escape_jerk_m_s3,
+            max_angular_acceleration_deg_s2: p.max_angular_acceleration_rad_s2.to_degrees(),
+            aim_bandwidth_rad_s: p.aim_bandwidth_rad_s,
+            max_zoom_rate_deg_s: p.max_zoom_rate_rad_s.to_degrees(),
+            subject_speed_uncertainty_m_s: p.subject_speed_uncertainty_m_s,
+            after_stop_s: p.after_stop_s,
+            yield_order: match p.yield_order {
+                YieldOrder::SizeFirst => YieldOrderDoc::SizeFirst,
+                YieldOrder::PlacementFirst => YieldOrderDoc::PlacementFirst,
+            },
+        }
+    }
+}
+
+impl From<LiveDoc> for LiveParams {
+    fn from(doc: LiveDoc) -> Self {
+        LiveParams {
+            deadband_m: doc.deadband_m,
+            gaze_deadband_rad: doc.gaze_deadband_deg.to_radians(),
+            standing_speed_m_s: doc.standing_speed_m_s,
+            moving_speed_m_s: doc.moving_speed_m_s,
+            lead_s: doc.lead_s,
+            aim_lead_s: doc.aim_lead_s,
+            follow_bandwidth_rad_s: doc.follow_bandwidth_rad_s,
+            max_speed_m_s: doc.max_speed_m_s,
+            max_acceleration_m_s2: doc.max_acceleration_m_s2,
+            max_jerk_m_s3: doc.max_jerk_m_s3,
+            escape_jerk_m_s3: doc.escape_jerk_m_s3,
+            max_angular_acceleration_rad_s2: doc.max_angular_acceleration_deg_s2.to_radians(),
+            aim_bandwidth_rad_s: doc.aim_bandwidth_rad_s,
+            max_zoom_rate_rad_s: doc.max_zoom_rate_deg_s.to_radians(),
+            subject_speed_uncertainty_m_s: doc.subject_speed_uncertainty_m_s,
+            after_stop_s: doc.after_stop_s,
+            yield_order: match doc.yield_order {
+                YieldOrderDoc::SizeFirst => YieldOrder::SizeFirst,
+                YieldOrderDoc::PlacementFirst => YieldOrder::PlacementFirst,
+            },
+        }
+    }
 }
 
 /// The `[link]` table; a field left out takes `LinkProfile::default()`'s value.
@@ -154,6 +243,7 @@ impl From<VehicleDoc> for VehicleProfile {
             },
             pace_factor: doc.pace_factor,
             link: doc.link.into(),
+            live: doc.live.into(),
         }
     }
 }

@@ -33,8 +33,8 @@ pub use readiness::{Missing, Readiness};
 pub use session::{LinkError, LinkEvent, Session, SessionSettings};
 pub use settle::{SettleTolerance, Settled, settle};
 pub use stream::{
-    AbortHandle, Guard, GuardTick, Stream, StreamProgress, StreamReport, StreamSettings,
-    abort_and_hold,
+    AbortHandle, Guard, GuardTick, SetpointSource, Stream, StreamProgress, StreamReport,
+    StreamSettings, abort_and_hold,
 };
 pub use tlog::{TlogCounts, TlogRecord, TlogWriter, read_tlog};
 pub use vehicle::{CopterMode, VehicleState};

@@ -25,6 +25,31 @@ use crate::core::timing::TimedTrajectory;
 use crate::link::session::{LinkError, Session};
 use crate::link::setpoint::{GimbalCommand, WorldFrame, gimbal_target, position_target};
 
+/// What a stream sends, tick by tick: a planned trajectory, or a live shot computed as it goes.
+pub trait SetpointSource: Send {
+    /// The setpoint of tick `k` (due `k / rate` after the stream's start) as sample `index` of
+    /// a trajectory (the one the guards look along), or `None` to end the stream.
+    fn tick(&mut self, k: usize) -> Option<(&TimedTrajectory, usize)>;
+    /// The ticks planned, where known (a live shot's may be open-ended: 0).
+    fn planned(&self) -> usize;
+    /// Ticks per second.
+    fn rate_hz(&self) -> f64;
+}
+
+impl SetpointSource for TimedTrajectory {
+    fn tick(&mut self, k: usize) -> Option<(&TimedTrajectory, usize)> {
+        (k < self.samples.len()).then_some((&*self, k))
+    }
+
+    fn planned(&self) -> usize {
+        self.samples.len()
+    }
+
+    fn rate_hz(&self) -> f64 {
+        self.rate_hz
+    }
+}
+
 /// Says why the stream must stop now, or `None` to go on; asked before every send.
 pub type Guard = Box<dyn FnMut(&GuardTick) -> Option<String> + Send>;
 
@@ -100,11 +125,21 @@ impl Stream {
         settings: StreamSettings,
         guard: Option<Guard>,
     ) -> std::io::Result<Stream> {
+        Self::start_source(session, Box::new(trajectory), settings, guard)
+    }
+
+    /// Start streaming what `source` gives, tick by tick at its rate, now.
+    pub fn start_source(
+        session: Arc<Session>,
+        mut source: Box<dyn SetpointSource>,
+        settings: StreamSettings,
+        guard: Option<Guard>,
+    ) -> std::io::Result<Stream> {
         let abort = Arc::new(AtomicBool::new(false));
         // A hold from here on ends the stream.
         let epoch = session.holds();
         let progress = Arc::new(Mutex::new(StreamProgress {
-            planned: trajectory.samples.len(),
+            planned: source.planned(),
             ..StreamProgress::default()
         }));
         let flag = abort.clone();
@@ -115,7 +150,7 @@ impl Stream {
                 run(
                     &session,
                     epoch,
-                    &trajectory,
+                    source.as_mut(),
                     &settings,
                     guard,
                     &flag,
@@ -185,22 +220,22 @@ fn reported_position(session: &Session, world: &WorldFrame, since: Instant) -> O
 fn run(
     session: &Session,
     epoch: u64,
-    trajectory: &TimedTrajectory,
+    source: &mut dyn SetpointSource,
     settings: &StreamSettings,
     mut guard: Option<Guard>,
     abort: &AtomicBool,
     progress: &Mutex<StreamProgress>,
 ) -> StreamReport {
-    let period = Duration::from_secs_f64(1.0 / trajectory.rate_hz);
+    let period = Duration::from_secs_f64(1.0 / source.rate_hz());
     let target = session.vehicle();
     let mut report = StreamReport {
-        planned: trajectory.samples.len(),
+        planned: source.planned(),
         ..StreamReport::default()
     };
-    let mut jitters_ms = Vec::with_capacity(trajectory.samples.len());
+    let mut jitters_ms = Vec::with_capacity(source.planned());
     let mut squared_error = 0.0;
     let start = Instant::now();
-    for (k, sample) in trajectory.samples.iter().enumerate() {
+    for k in 0.. {
         let due = start + period * k as u32;
         loop {
             if abort.load(Ordering::SeqCst) {
@@ -213,15 +248,22 @@ fn run(
             }
             std::thread::sleep((due - now).min(Duration::from_millis(1)));
         }
-        if report.stopped.is_none()
-            && let Some(reason) = guard.as_mut().and_then(|g| {
-                g(&GuardTick {
-                    index: k,
-                    trajectory,
-                    world: &settings.world,
-                })
+        if report.stopped.is_some() {
+            break;
+        }
+        // The source computes the tick's setpoint when it is due (a live shot's, from the
+        // subjects as they are then).
+        let Some((trajectory, index)) = source.tick(k) else {
+            break;
+        };
+        let sample = &trajectory.samples[index];
+        if let Some(reason) = guard.as_mut().and_then(|g| {
+            g(&GuardTick {
+                index,
+                trajectory,
+                world: &settings.world,
             })
-        {
+        }) {
             abort.store(true, Ordering::SeqCst);
             report.stopped = Some(reason);
         }

@@ -7,9 +7,7 @@ use crate::core::geometry::horizontal_unit;
 use crate::core::model::Subject;
 use crate::tracking::TrackedState;
 
-/// The safety sphere grows by this many one-sigma position uncertainties (three: the person is
-/// inside the grown sphere with better than 99% confidence per axis).
-pub const UNCERTAINTY_SIGMAS: f64 = 3.0;
+pub use crate::core::estimation::UNCERTAINTY_SIGMAS;
 
 /// `template` (name, height, `d_min`, fallback gaze) moved to a tracked state.
 pub fn tracked_subject(template: &Subject, state: &TrackedState) -> Subject {

@@ -30,6 +30,7 @@ use std::fmt;
 use crate::core::flight::flatness::{Effort, FlatOutput, effort};
 use crate::core::flight::link_loss::{Excursion, Setpoint, abort_stop_m, link_loss_usage};
 use crate::core::flight::link_profile::{ARDUCOPTER_MIN_GUID_TIMEOUT_S, LinkProfile};
+use crate::core::flight::live_params::LiveParams;
 use crate::core::geometry::{Vec3, horizontal};
 use crate::core::transition::blend::BlendSubject;
 
@@ -161,6 +162,8 @@ pub struct VehicleProfile {
     /// At least 1: the director's multiplier on the shortest flyable duration.
     pub pace_factor: f64,
     pub link: LinkProfile,
+    /// How live shots follow moving subjects.
+    pub live: LiveParams,
 }
 
 /// One limit of a [`VehicleProfile`].
@@ -526,6 +529,9 @@ impl VehicleProfile {
         let pace = Field::stored("pace_factor", self.pace_factor);
         pace.finite()?;
         pace.require(self.pace_factor >= 1.0, "at least 1")?;
+        self.live
+            .check()
+            .map_err(|(field, problem)| invalid(field, problem))?;
         self.validate_link()
     }
 
@@ -691,6 +697,7 @@ mod tests {
             },
             pace_factor: 1.25,
             link: LinkProfile::default(),
+            live: LiveParams::default(),
         };
         filmed.validate().expect("a valid profile");
         assert_eq!(filmed.paced(MovePace::Filmed), filmed);

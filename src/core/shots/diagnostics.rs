@@ -6,7 +6,7 @@
 
 use std::fmt;
 
-use crate::core::geometry::Side;
+use crate::core::geometry::{Side, Vec3};
 use crate::core::model::{CameraPose, Scene};
 use crate::core::projection::{Projector, ScreenPoint};
 use crate::core::shots::{FramingRules, ShotType};
@@ -127,6 +127,16 @@ pub struct Shot {
 }
 
 impl Shot {
+    /// The framed point in `scene` (the scene it was composed in, or the subjects where they
+    /// are now): the primary's eye point, or the mean eye point of a two-subject shot (DESIGN
+    /// section 10).
+    pub fn framed_point_m(&self, scene: &Scene) -> Vec3 {
+        match self.primary {
+            Some(p) => scene.subjects[p].position_m,
+            None => 0.5 * (scene.subjects[0].position_m + scene.subjects[1].position_m),
+        }
+    }
+
     /// Smallest clearance to any safety sphere, metres.
     pub fn min_clearance_m(&self) -> f64 {
         self.subjects

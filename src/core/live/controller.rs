@@ -1,0 +1,536 @@
+//! The live-shot controller: one tick at the stream rate from the subjects' tracks to the next
+//! setpoint (see the module documentation of `core::live` for the steps).
+
+use crate::core::estimation::UNCERTAINTY_SIGMAS;
+use crate::core::flight::VehicleProfile;
+use crate::core::flight::link_loss::Setpoint;
+use crate::core::framing::FramingTarget;
+use crate::core::geometry::Vec3;
+use crate::core::live::aim::view_to;
+use crate::core::live::anchor::{Anchor, wrap_rad};
+use crate::core::live::follow::{
+    Angle, AngleLimits, Kinematic, MotionLimits, advance, clamp_norm, follow_angle, jerk_towards,
+};
+use crate::core::live::safety::{MovingSphere, stop_clearance_m, tick_clearance_m};
+use crate::core::live::{LiveParams, YieldOrder};
+use crate::core::model::Scene;
+use crate::core::shots::{Shot, ShotLibrary, ShotRequest, compose};
+use crate::core::timing::TrajectorySample;
+
+pub use crate::core::live::anchor::SubjectTrack;
+
+/// Live (re-composed as the subjects move) or locked (the pose held where it was locked; the
+/// safety filter still pushes the camera away from a subject who comes at it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LiveMode {
+    Live,
+    Locked,
+}
+
+/// How the tick kept the shot.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LiveStatus {
+    /// On its composition, within the limits.
+    Keeping,
+    /// The limits cannot keep up: the shot's size (the camera lags its pose) and/or its
+    /// placement (the aim is rate-limited) give.
+    Yielding { size: bool, placement: bool },
+    /// A subject's predicted motion leaves no room on the followed path: the camera is pushed
+    /// away (the shot gives).
+    Escaping,
+    /// The shot could not be composed where the subjects are now (the last pose is kept).
+    NoShot(String),
+    /// No motion keeps the camera out of every sphere: hold (BRAKE) now.
+    Hold(String),
+}
+
+impl LiveStatus {
+    /// One line for the console and the command line.
+    pub fn describe(&self) -> String {
+        match self {
+            LiveStatus::Keeping => "live: keeping the shot".into(),
+            LiveStatus::Yielding { size, placement } => format!(
+                "live: the limits cannot keep up: {}",
+                match (size, placement) {
+                    (true, true) => "size and placement yield",
+                    (true, false) => "size yields",
+                    _ => "placement yields",
+                }
+            ),
+            LiveStatus::Escaping => "live: a subject comes too close: the camera backs away".into(),
+            LiveStatus::NoShot(why) => format!("live: no shot where the subjects are: {why}"),
+            LiveStatus::Hold(why) => format!("live: HOLD: {why}"),
+        }
+    }
+}
+
+/// One tick's output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveTick {
+    /// The setpoint to send now.
+    pub sample: TrajectorySample,
+    pub status: LiveStatus,
+    /// The shot's target on the frame, its field of view and aspect.
+    pub framing: FramingTarget,
+    /// Where the shot's camera would be now (its re-composed pose), if any.
+    pub goal_m: Option<Vec3>,
+    /// The least clearance of the setpoint's stops to the moving spheres, metres.
+    pub stop_clearance_m: f64,
+}
+
+/// The re-composed pose the camera follows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Goal {
+    look_from_m: Vec3,
+    velocity_m_s: Vec3,
+    look_at_m: Vec3,
+    fov_rad: f64,
+    target: (f64, f64),
+}
+
+/// How far ahead of the lead the second composition is made (for the pose's velocity), s.
+const VELOCITY_BASE_S: f64 = 0.5;
+/// A camera further than this share of its distance to the framed point off its pose is
+/// yielding size.
+const SIZE_TOLERANCE: f64 = 0.05;
+/// A view further than this off its aim is yielding placement, radians.
+const PLACEMENT_TOLERANCE_RAD: f64 = 0.01;
+/// Escape blends tried, from the nominal setpoint towards the full escape.
+const ESCAPE_BLENDS: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
+/// Weight of straight up in the escape direction (people stand on the ground).
+const ESCAPE_UP: f64 = 0.3;
+/// Smoothing of the aim's rate feed-forward (per tick).
+const AIM_RATE_SMOOTHING: f64 = 0.3;
+
+/// Keeps one shot live.
+#[derive(Clone, Debug)]
+pub struct LiveController {
+    request: ShotRequest,
+    params: LiveParams,
+    profile: VehicleProfile,
+    /// Added to every sphere the shot is composed around, metres.
+    margin_m: f64,
+    mode: LiveMode,
+    anchors: Option<[Anchor; 2]>,
+    motion: Kinematic,
+    yaw: Angle,
+    pitch: Angle,
+    fov_rad: f64,
+    goal: Option<Goal>,
+    locked: Option<Goal>,
+    aim_rates: (f64, f64),
+    last_aim: Option<(f64, f64)>,
+    t_s: f64,
+}
+
+impl LiveController {
+    /// Keep `request` (its side fixed: the session's) live from the setpoint `start` (the last
+    /// sample of the move that reached the shot, or the vehicle's state).
+    pub fn new(
+        request: ShotRequest,
+        start: &TrajectorySample,
+        profile: &VehicleProfile,
+        params: LiveParams,
+        margin_m: f64,
+    ) -> Self {
+        Self {
+            request,
+            params,
+            profile: profile.clone(),
+            margin_m,
+            mode: LiveMode::Live,
+            anchors: None,
+            motion: Kinematic {
+                position_m: start.look_from_m,
+                velocity_m_s: start.velocity_m_s,
+                acceleration_m_s2: start.acceleration_m_s2,
+            },
+            yaw: Angle {
+                angle_rad: start.yaw_rad,
+                rate_rad_s: start.yaw_rate_rad_s,
+            },
+            pitch: Angle {
+                angle_rad: start.gimbal_pitch_rad,
+                rate_rad_s: start.gimbal_rate_rad_s,
+            },
+            fov_rad: start.fov_rad,
+            goal: None,
+            locked: None,
+            aim_rates: (0.0, 0.0),
+            last_aim: None,
+            t_s: start.t_s,
+        }
+    }
+
+    pub fn mode(&self) -> LiveMode {
+        self.mode
+    }
+
+    /// Switch between live and locked; locking holds the pose being followed now.
+    pub fn set_mode(&mut self, mode: LiveMode) {
+        if mode == LiveMode::Locked && self.mode == LiveMode::Live {
+            self.locked = self.goal.map(|g| Goal {
+                velocity_m_s: Vec3::zeros(),
+                ..g
+            });
+        }
+        self.mode = mode;
+    }
+
+    /// The scene the shot is composed in: `template` (names, heights, spheres, camera) with
+    /// each subject at its anchor `ahead_s` on, facing its anchor's gaze, its sphere grown by
+    /// the margin and its tracker's uncertainty.
+    fn predicted_scene(&self, template: &Scene, tracks: &[SubjectTrack; 2], ahead_s: f64) -> Scene {
+        let mut scene = template.clone();
+        if let Some(anchors) = &self.anchors {
+            for ((subject, anchor), track) in scene.subjects.iter_mut().zip(anchors).zip(tracks) {
+                subject.position_m = anchor.predicted_m(track, ahead_s);
+                subject.gaze = anchor.gaze();
+                subject.d_min_m += self.margin_m
+                    + UNCERTAINTY_SIGMAS * track.sigma_m
+                    + self.motion_allowance_m(track, anchor.motion_share);
+            }
+        }
+        scene
+    }
+
+    /// How much further from a moving subject the shot stands, so that the stops of a camera
+    /// moving with it stay clear: the ground a stop from the subject's speed loses to it (the
+    /// link-loss brake, `|u|^2 / (2 a_b)`) and the sphere's growth until the stop's check
+    /// ends, both as far as it walks.
+    fn motion_allowance_m(&self, track: &SubjectTrack, motion_share: f64) -> f64 {
+        let speed = track.velocity_m_s.norm();
+        let link = &self.profile.link;
+        let stop_s = link.guid_timeout_s + speed / link.brake_deceleration_m_s2;
+        motion_share
+            * (speed * speed / (2.0 * link.brake_deceleration_m_s2)
+                + self.params.subject_speed_uncertainty_m_s * (stop_s + self.params.after_stop_s))
+    }
+
+    /// The pose `ahead_s` on, held inside the geofence.
+    fn compose_at(
+        &self,
+        template: &Scene,
+        tracks: &[SubjectTrack; 2],
+        library: &ShotLibrary,
+        ahead_s: f64,
+    ) -> Result<(Shot, Vec3), String> {
+        let scene = self.predicted_scene(template, tracks, ahead_s);
+        let shot = compose(&scene, library, &self.request).map_err(|e| e.to_string())?;
+        let from = self.inside_fence(&shot.pose.look_from_m);
+        Ok((shot, from))
+    }
+
+    fn inside_fence(&self, p: &Vec3) -> Vec3 {
+        let fence = &self.profile.geofence;
+        let mut q = *p;
+        q.z =
+            q.z.clamp(fence.min_altitude_m + 0.5, fence.max_altitude_m - 1.0);
+        let reach = fence.max_distance_m - 5.0;
+        let horizontal = q.x.hypot(q.y);
+        if horizontal > reach && horizontal > 0.0 {
+            q.x *= reach / horizontal;
+            q.y *= reach / horizontal;
+        }
+        q
+    }
+
+    /// The spheres the setpoint's stops must clear: each subject's (its radius grown by its
+    /// tracker's uncertainty) moving with its filtered velocity.
+    fn spheres(&self, template: &Scene, tracks: &[SubjectTrack; 2]) -> [MovingSphere; 2] {
+        std::array::from_fn(|i| {
+            let share = self.params.motion_share(tracks[i].velocity_m_s.norm());
+            MovingSphere {
+                centre_m: tracks[i].position_m,
+                velocity_m_s: tracks[i].velocity_m_s,
+                radius_m: template.subjects[i].d_min_m + UNCERTAINTY_SIGMAS * tracks[i].sigma_m,
+                growth_m_s: self.params.subject_speed_uncertainty_m_s * share,
+            }
+        })
+    }
+
+    fn follow_limits(&self) -> MotionLimits {
+        MotionLimits {
+            bandwidth_rad_s: self.params.follow_bandwidth_rad_s,
+            max_speed_m_s: self
+                .params
+                .max_speed_m_s
+                .min(self.profile.max_horizontal_speed_m_s),
+            max_acceleration_m_s2: self
+                .params
+                .max_acceleration_m_s2
+                .min(self.profile.max_acceleration_m_s2),
+            max_jerk_m_s3: self.params.max_jerk_m_s3,
+        }
+    }
+
+    fn escape_limits(&self) -> MotionLimits {
+        MotionLimits {
+            bandwidth_rad_s: self.params.follow_bandwidth_rad_s,
+            max_speed_m_s: self.profile.max_horizontal_speed_m_s,
+            max_acceleration_m_s2: self.profile.max_acceleration_m_s2,
+            max_jerk_m_s3: self.params.escape_jerk_m_s3,
+        }
+    }
+
+    /// The clearance of the next setpoint `next` (reached from the current one in `dt_s`).
+    fn clearance_of(&self, next: &Kinematic, spheres: &[MovingSphere], dt_s: f64) -> f64 {
+        let setpoint = Setpoint {
+            position_m: next.position_m,
+            velocity_m_s: next.velocity_m_s,
+            acceleration_m_s2: next.acceleration_m_s2,
+        };
+        let stop = stop_clearance_m(
+            &setpoint,
+            &self.profile.link,
+            spheres,
+            self.params.after_stop_s,
+        );
+        let tick = tick_clearance_m(
+            &self.motion.position_m,
+            &next.position_m,
+            dt_s,
+            self.profile.max_acceleration_m_s2,
+            spheres,
+        );
+        stop.min(tick)
+    }
+
+    /// The unit direction away from the spheres (nearest weighing most) and a little up.
+    fn escape_direction(&self, spheres: &[MovingSphere]) -> Vec3 {
+        let p = self.motion.position_m;
+        let mut away = Vec3::new(0.0, 0.0, ESCAPE_UP);
+        for s in spheres {
+            let off = p - s.centre_m;
+            let distance = off.norm();
+            if distance > 1e-9 {
+                let gap = (distance - s.radius_m).max(0.1);
+                away += off / (distance * gap);
+            }
+        }
+        away.try_normalize(1e-12).unwrap_or_else(Vec3::z)
+    }
+
+    /// The next setpoint after `dt_s`: the nominal one where its stops clear the spheres, else
+    /// the least bent towards the escape that does; `Err` with the best found where none does.
+    fn safe_next(
+        &self,
+        goal: Option<&Goal>,
+        spheres: &[MovingSphere],
+        dt_s: f64,
+    ) -> (Kinematic, Vec3, f64, bool) {
+        let limits = self.follow_limits();
+        let (goal_m, goal_m_s) = match goal {
+            Some(g) => (g.look_from_m, g.velocity_m_s),
+            None => (self.motion.position_m, Vec3::zeros()),
+        };
+        let nominal_jerk = jerk_towards(&self.motion, &goal_m, &goal_m_s, &limits);
+        let nominal = advance(&self.motion, &nominal_jerk, dt_s, &limits);
+        let clearance = self.clearance_of(&nominal, spheres, dt_s);
+        if clearance >= 0.0 {
+            return (nominal, nominal_jerk, clearance, false);
+        }
+        let escape = self.escape_limits();
+        let away = self.escape_direction(spheres);
+        let wanted = away * escape.max_acceleration_m_s2;
+        let escape_jerk = clamp_norm(
+            (wanted - self.motion.acceleration_m_s2) / dt_s,
+            escape.max_jerk_m_s3,
+        );
+        let mut best = (nominal, nominal_jerk, clearance);
+        for blend in ESCAPE_BLENDS {
+            let jerk = nominal_jerk * (1.0 - blend) + escape_jerk * blend;
+            let next = advance(&self.motion, &jerk, dt_s, &escape);
+            let c = self.clearance_of(&next, spheres, dt_s);
+            if c >= 0.0 {
+                return (next, jerk, c, true);
+            }
+            if c > best.2 {
+                best = (next, jerk, c);
+            }
+        }
+        (best.0, best.1, best.2, true)
+    }
+
+    /// One tick: the subjects as tracked now, `dt_s` after the last tick.
+    pub fn step(
+        &mut self,
+        template: &Scene,
+        tracks: &[SubjectTrack; 2],
+        library: &ShotLibrary,
+        dt_s: f64,
+    ) -> LiveTick {
+        self.t_s += dt_s;
+        match &mut self.anchors {
+            Some(anchors) => {
+                for (anchor, track) in anchors.iter_mut().zip(tracks) {
+                    anchor.follow(track, &self.params);
+                }
+            }
+            None => {
+                self.anchors = Some(std::array::from_fn(|i| {
+                    Anchor::new(&tracks[i], &template.subjects[i].gaze)
+                }));
+            }
+        }
+        let lead_s = self.params.lead_s;
+        let mut status = LiveStatus::Keeping;
+        let composed =
+            self.compose_at(template, tracks, library, lead_s)
+                .and_then(|(shot, from)| {
+                    let (_, later) =
+                        self.compose_at(template, tracks, library, lead_s + VELOCITY_BASE_S)?;
+                    Ok(Goal {
+                        look_from_m: from,
+                        velocity_m_s: (later - from) / VELOCITY_BASE_S,
+                        look_at_m: shot.pose.look_at_m,
+                        fov_rad: shot.pose.fov_rad,
+                        target: shot.framed_target,
+                    })
+                });
+        match composed {
+            Ok(goal) => self.goal = Some(goal),
+            Err(why) => {
+                status = LiveStatus::NoShot(why);
+                if let Some(g) = &mut self.goal {
+                    g.velocity_m_s = Vec3::zeros();
+                }
+            }
+        }
+        let followed = match self.mode {
+            LiveMode::Live => self.goal,
+            LiveMode::Locked => self.locked.or(self.goal),
+        };
+        let spheres = self.spheres(template, tracks);
+        let (next, jerk, stop_clearance_m, escaping) =
+            self.safe_next(followed.as_ref(), &spheres, dt_s);
+        if stop_clearance_m < 0.0 {
+            status = LiveStatus::Hold(format!(
+                "no motion keeps the camera out of the spheres of moving subjects ({:.2} m short)",
+                -stop_clearance_m
+            ));
+        } else if escaping {
+            status = LiveStatus::Escaping;
+        }
+        // The view: aimed from where the camera will be, at the framed point where the
+        // subjects will be, or along the pose's own view.
+        let aim_scene = self.predicted_scene(template, tracks, self.params.aim_lead_s);
+        let target = followed.map_or((0.5, 1.0 / 3.0), |g| g.target);
+        let fov_goal = followed.map_or(self.fov_rad, |g| g.fov_rad);
+        let zoom_step = self.params.max_zoom_rate_rad_s * dt_s;
+        self.fov_rad += (fov_goal - self.fov_rad).clamp(-zoom_step, zoom_step);
+        let framed_m = match self.framed_subject(library) {
+            Some(p) => aim_scene.subjects[p].position_m,
+            None => 0.5 * (aim_scene.subjects[0].position_m + aim_scene.subjects[1].position_m),
+        };
+        let aim_from = next.position_m + next.velocity_m_s * self.params.aim_lead_s;
+        let wanted_view = match (self.params.yield_order, followed) {
+            (YieldOrder::PlacementFirst, Some(g)) => {
+                let f = g.look_at_m - g.look_from_m;
+                Some((f.y.atan2(f.x), (f.z / f.norm()).asin()))
+            }
+            _ => view_to(
+                &aim_from,
+                &framed_m,
+                target,
+                (0.5 * self.fov_rad).tan(),
+                template.camera.aspect,
+            )
+            .map(|v| (v.yaw_rad, v.pitch_rad)),
+        };
+        let (yaw_goal, pitch_goal) =
+            wanted_view.unwrap_or((self.yaw.angle_rad, self.pitch.angle_rad));
+        if let Some((last_yaw, last_pitch)) = self.last_aim {
+            let k = AIM_RATE_SMOOTHING;
+            self.aim_rates = (
+                (1.0 - k) * self.aim_rates.0 + k * wrap_rad(yaw_goal - last_yaw) / dt_s,
+                (1.0 - k) * self.aim_rates.1 + k * (pitch_goal - last_pitch) / dt_s,
+            );
+        }
+        self.last_aim = Some((yaw_goal, pitch_goal));
+        let pitch_goal = pitch_goal.clamp(
+            self.profile.gimbal_pitch_min_rad,
+            self.profile.gimbal_pitch_max_rad,
+        );
+        let cinematic = &self.profile.cinematic;
+        let angular = |max_rate_rad_s: f64, wraps: bool| AngleLimits {
+            bandwidth_rad_s: self.params.aim_bandwidth_rad_s,
+            max_rate_rad_s,
+            max_acceleration_rad_s2: self.params.max_angular_acceleration_rad_s2,
+            wraps,
+        };
+        self.yaw = follow_angle(
+            &self.yaw,
+            yaw_goal,
+            self.aim_rates.0,
+            dt_s,
+            &angular(cinematic.max_camera_yaw_rate_rad_s, true),
+        );
+        self.pitch = follow_angle(
+            &self.pitch,
+            pitch_goal,
+            self.aim_rates.1,
+            dt_s,
+            &angular(cinematic.max_gimbal_rate_rad_s, false),
+        );
+        self.pitch.angle_rad = self.pitch.angle_rad.clamp(
+            self.profile.gimbal_pitch_min_rad,
+            self.profile.gimbal_pitch_max_rad,
+        );
+        if status == LiveStatus::Keeping {
+            let depth_m = (framed_m - next.position_m).norm().max(1.0);
+            let size = followed.is_some_and(|g| {
+                (g.look_from_m - next.position_m).norm() > SIZE_TOLERANCE * depth_m
+            });
+            let placement = wrap_rad(yaw_goal - self.yaw.angle_rad).abs() > PLACEMENT_TOLERANCE_RAD
+                || (pitch_goal - self.pitch.angle_rad).abs() > PLACEMENT_TOLERANCE_RAD;
+            if size || placement {
+                status = LiveStatus::Yielding { size, placement };
+            }
+        }
+        self.motion = next;
+        let (sy, cy) = self.yaw.angle_rad.sin_cos();
+        let (sp, cp) = self.pitch.angle_rad.sin_cos();
+        let depth_m = (framed_m - next.position_m).norm().max(1.0);
+        let sample = TrajectorySample {
+            t_s: self.t_s,
+            look_from_m: next.position_m,
+            velocity_m_s: next.velocity_m_s,
+            acceleration_m_s2: next.acceleration_m_s2,
+            jerk_m_s3: jerk,
+            look_at_m: next.position_m + Vec3::new(cp * cy, cp * sy, sp) * depth_m,
+            yaw_rad: self.yaw.angle_rad,
+            yaw_rate_rad_s: self.yaw.rate_rad_s,
+            gimbal_pitch_rad: self.pitch.angle_rad,
+            gimbal_rate_rad_s: self.pitch.rate_rad_s,
+            view_pitch_rad: self.pitch.angle_rad,
+            fov_rad: self.fov_rad,
+        };
+        LiveTick {
+            sample,
+            status,
+            framing: FramingTarget {
+                target_x: target.0,
+                target_y: target.1,
+                fov_rad: self.fov_rad,
+                aspect: template.camera.aspect,
+            },
+            goal_m: followed.map(|g| g.look_from_m),
+            stop_clearance_m,
+        }
+    }
+
+    /// Whether the shot frames its primary (a single-subject or over-the-shoulder shot) rather
+    /// than the pair.
+    fn shot_frames_primary(&self, library: &ShotLibrary) -> bool {
+        library
+            .spec(self.request.shot)
+            .is_some_and(|spec| spec.frame != crate::core::shots::Frame::Both)
+    }
+
+    /// The subject whose eye point is the framed point (`None`: the pair's mean eye point).
+    pub fn framed_subject(&self, library: &ShotLibrary) -> Option<usize> {
+        self.shot_frames_primary(library)
+            .then(|| self.request.primary.unwrap_or(0))
+    }
+}

@@ -1,0 +1,166 @@
+//! Live shots in closed loop with a vehicle that flies its setpoints exactly (the controller's
+//! own quality; the simulated Solo and the real autopilot are flown by `report live` and the
+//! fly tests): the framing error of DESIGN section 10 against the subjects' true positions, and
+//! the clearance to their true spheres, on scripted motion.
+
+use cinepilot::core::framing::{FramingSummary, ReportedCamera, framing_error};
+use cinepilot::core::geometry::Vec3;
+use cinepilot::core::live::{LiveController, LiveParams, LiveStatus, SubjectTrack};
+use cinepilot::core::model::Scene;
+use cinepilot::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
+use cinepilot::core::timing::TrajectorySample;
+use cinepilot::files::{
+    default_shots_path, default_vehicle_path, load_scene, load_shot_library, load_vehicle,
+};
+
+const DT_S: f64 = 0.04;
+/// The flight margin `fly` plans with (`director::FLIGHT_MARGIN_M`).
+const MARGIN_M: f64 = 0.3;
+
+/// A subject's true state at one time.
+#[derive(Clone, Copy)]
+struct Truth {
+    position_m: Vec3,
+    velocity_m_s: Vec3,
+    heading_rad: f64,
+}
+
+struct Outcome {
+    framing: FramingSummary,
+    min_clearance_m: f64,
+    holds: usize,
+}
+
+fn library() -> ShotLibrary {
+    load_shot_library(&default_shots_path()).expect("the shot library")
+}
+
+/// Fly `shot` live for `seconds` while the subjects move as `truth` says.
+fn fly_live(
+    scene: &Scene,
+    shot: ShotType,
+    truth: impl Fn(f64) -> [Truth; 2],
+    seconds: f64,
+) -> Outcome {
+    let library = library();
+    let profile = load_vehicle(&default_vehicle_path()).expect("the vehicle profile");
+    let side = session_side(scene).expect("a side");
+    let request = ShotRequest {
+        shot,
+        primary: None,
+        side: Some(side),
+    };
+    // The move that reached the shot planned it around spheres grown by the flight margin.
+    let mut planning = scene.clone();
+    for s in &mut planning.subjects {
+        s.d_min_m += MARGIN_M;
+    }
+    let first = compose(&planning, &library, &request).expect("a shot");
+    let f = (first.pose.look_at_m - first.pose.look_from_m).normalize();
+    let start = TrajectorySample {
+        t_s: 0.0,
+        look_from_m: first.pose.look_from_m,
+        velocity_m_s: Vec3::zeros(),
+        acceleration_m_s2: Vec3::zeros(),
+        jerk_m_s3: Vec3::zeros(),
+        look_at_m: first.pose.look_at_m,
+        yaw_rad: f.y.atan2(f.x),
+        yaw_rate_rad_s: 0.0,
+        gimbal_pitch_rad: f.z.asin(),
+        gimbal_rate_rad_s: 0.0,
+        view_pitch_rad: f.z.asin(),
+        fov_rad: first.pose.fov_rad,
+    };
+    let mut controller =
+        LiveController::new(request, &start, &profile, LiveParams::default(), MARGIN_M);
+    let mut errors = Vec::new();
+    let mut min_clearance_m = f64::INFINITY;
+    let mut holds = 0;
+    let ticks = (seconds / DT_S).round() as usize;
+    for k in 1..=ticks {
+        let t = k as f64 * DT_S;
+        let now = truth(t);
+        let tracks = now.map(|s| SubjectTrack {
+            position_m: s.position_m,
+            velocity_m_s: s.velocity_m_s,
+            gaze: Some(Vec3::new(s.heading_rad.cos(), s.heading_rad.sin(), 0.0)),
+            sigma_m: 0.02,
+        });
+        let tick = controller.step(scene, &tracks, &library, DT_S);
+        if matches!(tick.status, LiveStatus::Hold(_)) {
+            holds += 1;
+        }
+        let camera = ReportedCamera {
+            position_m: tick.sample.look_from_m,
+            yaw_rad: tick.sample.yaw_rad,
+            gimbal_pitch_rad: tick.sample.gimbal_pitch_rad,
+        };
+        let framed = 0.5 * (now[0].position_m + now[1].position_m);
+        errors.push(framing_error(&camera, &tick.framing, &framed));
+        if std::env::var("LIVE_DEBUG").is_ok() && k % 5 == 0 {
+            eprintln!(
+                "{t:.2} e {:.4} {:?} clr {:.2} yawrate {:.1} v {:.2}",
+                errors.last().unwrap(),
+                tick.status,
+                tick.stop_clearance_m,
+                tick.sample.yaw_rate_rad_s.to_degrees(),
+                tick.sample.velocity_m_s.norm()
+            );
+        }
+        for (s, subject) in now.iter().zip(&scene.subjects) {
+            min_clearance_m = min_clearance_m
+                .min((tick.sample.look_from_m - s.position_m).norm() - subject.d_min_m);
+        }
+    }
+    Outcome {
+        framing: FramingSummary::of(&errors).expect("ticks"),
+        min_clearance_m,
+        holds,
+    }
+}
+
+/// Both walking side by side at `speed` along `heading` (ENU, from east), from rest with a
+/// 1 s smooth start.
+fn side_by_side(scene: &Scene, speed_m_s: f64, heading_rad: f64) -> impl Fn(f64) -> [Truth; 2] {
+    let starts = scene.subjects.each_ref().map(|s| s.position_m);
+    let dir = Vec3::new(heading_rad.cos(), heading_rad.sin(), 0.0);
+    move |t: f64| {
+        // Smooth start over 1 s: speed ramps as smoothstep.
+        let ramp_s = 1.0;
+        let (distance_m, v) = if t < ramp_s {
+            let u = t / ramp_s;
+            (
+                speed_m_s * ramp_s * (u * u * u - 0.5 * u * u * u * u),
+                speed_m_s * (3.0 * u * u - 2.0 * u * u * u),
+            )
+        } else {
+            (speed_m_s * (t - 0.5 * ramp_s), speed_m_s)
+        };
+        starts.map(|p| Truth {
+            position_m: p + dir * distance_m,
+            velocity_m_s: dir * v,
+            heading_rad,
+        })
+    }
+}
+
+fn selfie_pair() -> Scene {
+    load_scene(std::path::Path::new("assets/scenes/selfie-pair.toml")).expect("the scene")
+}
+
+#[test]
+fn a_pair_walking_at_1_4_m_s_stays_framed_within_the_targets() {
+    let scene = selfie_pair();
+    for shot in [ShotType::Apex, ShotType::CloseApex] {
+        // Sideways, across the camera's view (east).
+        let out = fly_live(&scene, shot, side_by_side(&scene, 1.4, 0.0), 12.0);
+        eprintln!(
+            "{shot:?}: framing rms {:.4} p95 {:.4} max {:.4}, clearance {:.2} m",
+            out.framing.rms, out.framing.p95, out.framing.max, out.min_clearance_m
+        );
+        assert!(out.framing.rms <= 0.02, "{shot:?}: rms {}", out.framing.rms);
+        assert!(out.framing.p95 <= 0.04, "{shot:?}: p95 {}", out.framing.p95);
+        assert!(out.min_clearance_m >= 0.0);
+        assert_eq!(out.holds, 0);
+    }
+}
