@@ -18,7 +18,7 @@ use sbp::Sbp;
 use super::SimError;
 use super::imu::{ImuConfig, SimImu};
 use super::messages::{self, EpochSolution, EpochStyle, WEEK_MS};
-use super::motion::{Motion, MotionTarget, PoseSample, Trajectory};
+use super::motion::{Motion, MotionScript, MotionTarget, PoseSample, Trajectory};
 use super::noise::{ErrorProcess, NoiseProfile};
 use super::truth::{Truth, truth_of};
 use crate::core::geometry::Vec3;
@@ -213,6 +213,20 @@ impl SimPiksi {
         } else {
             Err(SimError::NotInteractive)
         }
+    }
+
+    /// Start the path at `t_s`, or now if that has passed (path scripts only): `Ok(true)` if it
+    /// started, `Ok(false)` if it had already started (starting again is ignored).
+    pub fn start_path(&mut self, t_s: f64) -> Result<bool, SimError> {
+        if !matches!(self.config.motion.script, MotionScript::Path(_)) {
+            return Err(SimError::NotPath);
+        }
+        Ok(self.trajectory.start_path(t_s.max(self.now_s)))
+    }
+
+    /// When the path was started, if it has been.
+    pub fn path_started_s(&self) -> Option<f64> {
+        self.trajectory.path_started_s()
     }
 
     /// Follow an externally supplied pose from now on (external scripts only).

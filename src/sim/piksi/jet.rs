@@ -44,6 +44,16 @@ impl Jet {
         }
     }
 
+    /// `1 / self` (the value must not be 0).
+    pub fn recip(self) -> Self {
+        let inverse = 1.0 / self.value;
+        Self {
+            value: inverse,
+            rate: -self.rate * inverse * inverse,
+            accel: (2.0 * self.rate * self.rate * inverse - self.accel) * inverse * inverse,
+        }
+    }
+
     pub fn cos(self) -> Self {
         let (s, c) = self.value.sin_cos();
         Self {
@@ -143,6 +153,20 @@ mod tests {
     /// f(t) = sin(0.7 t) cos(1.3 t) t + 2, against central differences.
     fn f(t: Jet) -> Jet {
         (t * 0.7).sin() * (t * 1.3).cos() * t + 2.0
+    }
+
+    #[test]
+    fn reciprocals_match_finite_differences() {
+        let g = |t: Jet| (t * t * 0.5 + (t * 2.0).sin() + 3.0).recip();
+        let h = 1e-4;
+        for t_s in [0.0, 0.9, -2.0] {
+            let j = g(Jet::time(t_s));
+            let at = |t: f64| g(Jet::constant(t)).value;
+            let rate = (at(t_s + h) - at(t_s - h)) / (2.0 * h);
+            let accel = (at(t_s + h) - 2.0 * at(t_s) + at(t_s - h)) / (h * h);
+            assert!((j.rate - rate).abs() < 1e-7, "{j:?} {rate}");
+            assert!((j.accel - accel).abs() < 1e-5, "{j:?} {accel}");
+        }
     }
 
     #[test]

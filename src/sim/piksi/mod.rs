@@ -6,6 +6,7 @@
 //!   recovery) and its [`PiksiConfig`];
 //! - `motion`: the motion scripts (standing, swaying, walking, head turn, interactive, and
 //!   external: following pose samples pushed in, as a simulated vehicle carrying it does);
+//! - `path`: the path script, a unicycle walker through a list of legs, started on command;
 //! - `jet`: values with their first and second derivatives, so scripts, velocities and IMU
 //!   readings agree;
 //! - `truth`: the [`Truth`] at an instant (head, antenna, attitude, body rate, specific force);
@@ -24,6 +25,7 @@ pub mod link;
 pub mod messages;
 pub mod motion;
 pub mod noise;
+pub mod path;
 pub mod truth;
 pub mod udp;
 
@@ -35,6 +37,7 @@ pub use link::LinkImpairment;
 pub use messages::{EpochStyle, NavMessage};
 pub use motion::{EYE_HEIGHT_M, Motion, MotionScript, MotionTarget, PoseSample};
 pub use noise::{AxisNoise, CEP95_OVER_SIGMA, ModeNoise, NoiseProfile};
+pub use path::{PathLeg, PathScript};
 pub use truth::{GRAVITY_M_S2, Truth};
 pub use udp::{EmitterStats, PiksiControl, PiksiEmitter};
 
@@ -47,6 +50,8 @@ pub enum SimError {
     NotInteractive,
     #[error("only an external motion script takes pose samples")]
     NotExternal,
+    #[error("only a path motion script can be started")]
+    NotPath,
     #[error("simulator socket or thread: {0}")]
     Io(#[from] std::io::Error),
 }

@@ -6,17 +6,24 @@
 //! position comes with its exact velocity and acceleration and every angle with its rates. All
 //! scripts are C2 or smoother: sums of sines, and for the interactive mode quintic segments that
 //! start from the current position, velocity and acceleration. The external script is driven
-//! from outside (a simulated vehicle carrying the receiver) with [`PoseSample`]s. Angles: `heading_rad` is the
-//! compass heading of the gaze (clockwise from north), `pitch_rad` nose up, `roll_rad` right side
-//! down (the Piksi body frame: x forward, y right, z down; yaw-pitch-roll from NED).
+//! from outside (a simulated vehicle carrying the receiver) with [`PoseSample`]s; the path
+//! script ([`super::path`]) walks a list of legs once started ([`Trajectory::start_path`]).
+//! Angles: `heading_rad` is the compass heading of the gaze (clockwise from north), `pitch_rad`
+//! nose up, `roll_rad` right side down (the Piksi body frame: x forward, y right, z down;
+//! yaw-pitch-roll from NED).
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 use super::jet::{Jet, Jet3};
+use super::path::{PathPlan, PathScript};
 use crate::core::geometry::Vec3;
 
 /// Default eye height of the head centre above the ground, metres.
 pub const EYE_HEIGHT_M: f64 = 1.65;
+/// A walker's step, metres: the head bobs once a step.
+pub(super) const STEP_LENGTH_M: f64 = 0.65;
+/// Amplitude of the walking head bob, metres.
+pub(super) const HEAD_BOB_M: f64 = 0.015;
 
 /// What the subject does.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,6 +46,9 @@ pub enum MotionScript {
     /// before the first sample, standing at the start. Samples place the head centre itself (no
     /// eye height is added): the point the lever arm leads to from the antenna.
     External,
+    /// Standing at the start until [`Trajectory::start_path`], then walking the legs as a
+    /// unicycle ([`super::path`]); the heading is the gaze.
+    Path(PathScript),
 }
 
 impl MotionScript {
@@ -129,16 +139,17 @@ pub struct HeadJets {
     pub roll_rad: Jet,
 }
 
-/// A quintic from `(p0, v0, a0)` to `(p1, 0, 0)` over `duration_s`, then holding `p1`.
+/// A quintic from `(p0, v0, a0)` to `(p1, 0, 0)` over `duration_s`, then holding `p1`. From
+/// rest (`v0 = a0 = 0`) it is the C2 smoothstep `p0 + (p1 - p0)(10u³ - 15u⁴ + 6u⁵)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Quintic {
+pub(super) struct Quintic {
     coefficients: [f64; 6],
     duration_s: f64,
     end: f64,
 }
 
 impl Quintic {
-    fn new(start: Jet, end: f64, duration_s: f64) -> Self {
+    pub(super) fn new(start: Jet, end: f64, duration_s: f64) -> Self {
         let t = duration_s;
         let d = end - start.value;
         let (v0, a0) = (start.rate, start.accel);
@@ -157,7 +168,7 @@ impl Quintic {
     }
 
     /// At `tau_s` after the segment's start (never negative).
-    fn at(&self, tau_s: f64) -> Jet {
+    pub(super) fn at(&self, tau_s: f64) -> Jet {
         if tau_s >= self.duration_s {
             return Jet::constant(self.end);
         }
@@ -168,6 +179,20 @@ impl Quintic {
             c[1] + tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])));
         let accel = 2.0 * c[2] + tau * (6.0 * c[3] + tau * (12.0 * c[4] + tau * 20.0 * c[5]));
         Jet { value, rate, accel }
+    }
+
+    /// The integral of the value from the segment's start to `tau_s` (0 for `tau_s <= 0`), the
+    /// held end counting after the segment. A zero-length segment is its end from the start.
+    pub(super) fn integral(&self, tau_s: f64) -> f64 {
+        let tau_s = tau_s.max(0.0);
+        if self.duration_s <= 0.0 {
+            return self.end * tau_s;
+        }
+        let inside_s = tau_s.min(self.duration_s);
+        let inside = (self.coefficients.iter().enumerate().rev())
+            .fold(0.0, |acc, (k, c)| acc * inside_s + c / (k + 1) as f64)
+            * inside_s;
+        inside + self.end * (tau_s - inside_s)
     }
 }
 
@@ -186,6 +211,9 @@ pub struct Trajectory {
     segments: Vec<Segment>,
     /// External poses, by time.
     poses: std::collections::VecDeque<PoseSample>,
+    /// A path script laid out from the start heading, and when it was started.
+    path: Option<PathPlan>,
+    path_started_s: Option<f64>,
 }
 
 /// Rest-to-rest quintics peak at 15/8 of their mean rate.
@@ -195,10 +223,16 @@ const MIN_SEGMENT_S: f64 = 0.5;
 
 impl Trajectory {
     pub fn new(motion: Motion) -> Self {
+        let path = match &motion.script {
+            MotionScript::Path(script) => Some(PathPlan::new(script, motion.start_heading_rad)),
+            _ => None,
+        };
         Self {
             motion,
             segments: Vec::new(),
             poses: std::collections::VecDeque::new(),
+            path,
+            path_started_s: None,
         }
     }
 
@@ -244,6 +278,35 @@ impl Trajectory {
             heading_rad: angle(sample.heading_rad, sample.heading_rate_rad_s),
             pitch_rad: angle(sample.pitch_rad, sample.pitch_rate_rad_s),
             roll_rad: angle(sample.roll_rad, sample.roll_rate_rad_s),
+        })
+    }
+
+    /// Start the path at `t_s` (path scripts only, once: false otherwise).
+    pub fn start_path(&mut self, t_s: f64) -> bool {
+        if self.path.is_none() || self.path_started_s.is_some() || !t_s.is_finite() {
+            return false;
+        }
+        self.path_started_s = Some(t_s);
+        true
+    }
+
+    /// When the path was started, if it has been.
+    pub fn path_started_s(&self) -> Option<f64> {
+        self.path_started_s
+    }
+
+    /// The path's head centre and angles at `t_s`, once started (`None` before).
+    fn path_at(&self, t_s: f64) -> Option<HeadJets> {
+        let plan = self.path.as_ref()?;
+        let started_s = self.path_started_s.filter(|s| *s <= t_s)?;
+        let pose = plan.at(t_s - started_s);
+        let m = &self.motion;
+        let base = m.start_ground_m + Vec3::new(0.0, 0.0, m.eye_height_m);
+        Some(HeadJets {
+            head_m: [0, 1, 2].map(|k| pose.offset_m[k] + base[k]),
+            heading_rad: pose.gaze_heading_rad,
+            pitch_rad: Jet::constant(0.0),
+            roll_rad: Jet::constant(0.0),
         })
     }
 
@@ -324,8 +387,8 @@ impl Trajectory {
                 let beta0 = m.start_heading_rad - FRAC_PI_2;
                 let centre = m.start_ground_m - radius_m * Vec3::new(beta0.sin(), beta0.cos(), 0.0);
                 let beta = t * (speed_m_s / radius_m) + beta0;
-                let step_hz = speed_m_s / 0.65;
-                let bob = (t * (TAU * step_hz)).sin() * 0.015;
+                let step_hz = speed_m_s / STEP_LENGTH_M;
+                let bob = (t * (TAU * step_hz)).sin() * HEAD_BOB_M;
                 let head_m = [
                     beta.sin() * radius_m + centre.x,
                     beta.cos() * radius_m + centre.y,
@@ -339,6 +402,9 @@ impl Trajectory {
                 level(head_m, heading)
             }
             MotionScript::External => self.external_at(t_s).unwrap_or_else(|| {
+                level(still(m.start_ground_m), Jet::constant(m.start_heading_rad))
+            }),
+            MotionScript::Path(_) => self.path_at(t_s).unwrap_or_else(|| {
                 level(still(m.start_ground_m), Jet::constant(m.start_heading_rad))
             }),
         }

@@ -5,9 +5,9 @@
 //! thread reads the clock, asks the generator for what is due, passes each frame through the
 //! [`Link`] (loss, extra delay) and sends it when its time comes. A [`PiksiControl`] handle,
 //! cloneable and usable from any thread, changes the fix mode, the link and the interactive
-//! target at run time and reads the truth; [`PiksiEmitter::stop`] (or dropping the emitter) stops
-//! the thread and joins it. Only loopback targets are accepted: the simulator must never put
-//! fake positions on a real network.
+//! target at run time, starts a path script and reads the truth; [`PiksiEmitter::stop`] (or
+//! dropping the emitter) stops the thread and joins it. Only loopback targets are accepted: the
+//! simulator must never put fake positions on a real network.
 
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
@@ -85,6 +85,18 @@ impl PiksiControl {
     /// Walk to `target` from now on (interactive scripts only).
     pub fn set_target(&self, target: MotionTarget) -> Result<(), SimError> {
         self.lock().sim.set_target(target)
+    }
+
+    /// Start the path now (path scripts only): `Ok(false)` if it had already started.
+    pub fn start_path(&self) -> Result<bool, SimError> {
+        let mut shared = self.lock();
+        let now_s = shared.sim.now_s();
+        shared.sim.start_path(now_s)
+    }
+
+    /// When the path was started (simulation time), if it has been.
+    pub fn path_started_s(&self) -> Option<f64> {
+        self.lock().sim.path_started_s()
     }
 
     /// Simulation time: seconds since the emitter started.
