@@ -12,6 +12,9 @@ use cinepilot::core::timing::TrajectorySample;
 use cinepilot::files::{
     default_shots_path, default_vehicle_path, load_scene, load_shot_library, load_vehicle,
 };
+use cinepilot::sim::SceneScript;
+use cinepilot::sim::piksi::jet::{rate3, value3};
+use cinepilot::sim::piksi::motion::Trajectory;
 
 const DT_S: f64 = 0.04;
 /// The flight margin `fly` plans with (`director::FLIGHT_MARGIN_M`).
@@ -33,6 +36,45 @@ struct Outcome {
 
 fn library() -> ShotLibrary {
     load_shot_library(&default_shots_path()).expect("the shot library")
+}
+
+/// The shot's first pose (as the move that reached it planned it).
+fn first_pose(scene: &Scene, shot: ShotType) -> Vec3 {
+    let side = session_side(scene).expect("a side");
+    let request = ShotRequest {
+        shot,
+        primary: None,
+        side: Some(side),
+    };
+    let mut planning = scene.clone();
+    for s in &mut planning.subjects {
+        s.d_min_m += MARGIN_M;
+    }
+    compose(&planning, &library(), &request)
+        .expect("a shot")
+        .pose
+        .look_from_m
+}
+
+/// The subjects of `scene` moving as `script` says (started at t = 0), as truths.
+fn scripted(scene: &Scene, shot: ShotType, script: SceneScript) -> impl Fn(f64) -> [Truth; 2] {
+    let mut walkers = script
+        .motions(scene, first_pose(scene, shot))
+        .map(Trajectory::new);
+    for w in &mut walkers {
+        w.start_path(0.0);
+    }
+    move |t: f64| {
+        walkers.each_ref().map(|w| {
+            let jets = w.at(t);
+            Truth {
+                position_m: value3(&jets.head_m),
+                velocity_m_s: rate3(&jets.head_m),
+                // Compass (clockwise from north) to ENU (counter-clockwise from east).
+                heading_rad: std::f64::consts::FRAC_PI_2 - jets.heading_rad.value,
+            }
+        })
+    }
 }
 
 /// Fly `shot` live for `seconds` while the subjects move as `truth` says.
@@ -86,7 +128,7 @@ fn fly_live(
             gaze: Some(Vec3::new(s.heading_rad.cos(), s.heading_rad.sin(), 0.0)),
             sigma_m: 0.02,
         });
-        let tick = controller.step(scene, &tracks, &library, DT_S);
+        let tick = controller.step(scene, &tracks, None, &library, DT_S);
         if matches!(tick.status, LiveStatus::Hold(_)) {
             holds += 1;
         }
@@ -97,16 +139,6 @@ fn fly_live(
         };
         let framed = 0.5 * (now[0].position_m + now[1].position_m);
         errors.push(framing_error(&camera, &tick.framing, &framed));
-        if std::env::var("LIVE_DEBUG").is_ok() && k % 5 == 0 {
-            eprintln!(
-                "{t:.2} e {:.4} {:?} clr {:.2} yawrate {:.1} v {:.2}",
-                errors.last().unwrap(),
-                tick.status,
-                tick.stop_clearance_m,
-                tick.sample.yaw_rate_rad_s.to_degrees(),
-                tick.sample.velocity_m_s.norm()
-            );
-        }
         for (s, subject) in now.iter().zip(&scene.subjects) {
             min_clearance_m = min_clearance_m
                 .min((tick.sample.look_from_m - s.position_m).norm() - subject.d_min_m);
@@ -162,5 +194,63 @@ fn a_pair_walking_at_1_4_m_s_stays_framed_within_the_targets() {
         assert!(out.framing.p95 <= 0.04, "{shot:?}: p95 {}", out.framing.p95);
         assert!(out.min_clearance_m >= 0.0);
         assert_eq!(out.holds, 0);
+    }
+}
+
+#[test]
+fn scripted_walks_are_framed_within_the_targets_and_kept_clear() {
+    let scene = selfie_pair();
+    for (script, rms_max, p95_max) in [
+        (SceneScript::WalkTogether, 0.02, 0.04),
+        (SceneScript::StopAndGo, 0.02, 0.04),
+        (SceneScript::Jog, 0.05, 1.0),
+    ] {
+        let seconds = script.duration_s(&scene, first_pose(&scene, ShotType::Apex)) + 2.0;
+        let out = fly_live(
+            &scene,
+            ShotType::Apex,
+            scripted(&scene, ShotType::Apex, script),
+            seconds,
+        );
+        eprintln!(
+            "{script}: framing rms {:.4} p95 {:.4} max {:.4}, clearance {:.2} m, holds {}",
+            out.framing.rms, out.framing.p95, out.framing.max, out.min_clearance_m, out.holds
+        );
+        assert!(
+            out.framing.rms <= rms_max,
+            "{script}: rms {}",
+            out.framing.rms
+        );
+        assert!(
+            out.framing.p95 <= p95_max,
+            "{script}: p95 {}",
+            out.framing.p95
+        );
+        assert!(
+            out.min_clearance_m >= 0.0,
+            "{script}: clearance {}",
+            out.min_clearance_m
+        );
+        assert_eq!(out.holds, 0, "{script}");
+    }
+}
+
+#[test]
+fn every_script_keeps_the_camera_out_of_the_true_spheres() {
+    let scene = selfie_pair();
+    for script in SceneScript::ALL {
+        for shot in [ShotType::Apex, ShotType::CloseApex] {
+            let seconds = script.duration_s(&scene, first_pose(&scene, shot)) + 2.0;
+            let out = fly_live(&scene, shot, scripted(&scene, shot, script), seconds);
+            eprintln!(
+                "{script} {shot:?}: framing rms {:.4} p95 {:.4}, clearance {:.2} m, holds {}",
+                out.framing.rms, out.framing.p95, out.min_clearance_m, out.holds
+            );
+            assert!(
+                out.min_clearance_m >= 0.0,
+                "{script} {shot:?}: clearance {}",
+                out.min_clearance_m
+            );
+        }
     }
 }

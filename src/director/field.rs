@@ -70,6 +70,92 @@ pub fn simulated_vehicle(
     SoloServer::spawn(config).map_err(std::io::Error::other)
 }
 
+/// One simulated RTK Piksi per subject of a scene on loopback, each worn as its motion says,
+/// and the tracking specs that listen to them (in scene order).
+pub struct SubjectTrackers {
+    pub emitters: Vec<PiksiEmitter>,
+    pub specs: Vec<TrackerSpec>,
+}
+
+impl SubjectTrackers {
+    /// Each subject of `scene` swaying where the scene puts it, facing its gaze.
+    pub fn swaying(scene: &Scene) -> Vec<Motion> {
+        scene
+            .subjects
+            .iter()
+            .map(|subject| {
+                // Motions take compass headings (clockwise from north).
+                let compass_rad = subject.gaze.x.atan2(subject.gaze.y);
+                let ground = Vec3::new(subject.position_m.x, subject.position_m.y, 0.0);
+                Motion::new(MotionScript::Swaying, ground, compass_rad)
+            })
+            .collect()
+    }
+
+    /// A tracker per subject of `scene`, worn as `motions` says (in scene order), its
+    /// positions relative to `origin`.
+    pub fn start(
+        scene: &Scene,
+        motions: &[Motion],
+        origin: GeodeticOrigin,
+    ) -> std::io::Result<SubjectTrackers> {
+        let mut emitters = Vec::new();
+        let mut specs = Vec::new();
+        for (i, (subject, motion)) in scene.subjects.iter().zip(motions).enumerate() {
+            let sender = FIRST_SENDER + i as u16;
+            let port = free_port()?;
+            let piksi = PiksiConfig::new(
+                sender,
+                NoiseProfile::rtk(),
+                motion.clone(),
+                origin,
+                u64::from(sender),
+            );
+            let mut settings = TrackerSettings::named(&subject.name);
+            settings.sender_id = Some(sender);
+            settings.origin = Some(origin);
+            settings.lever_arm_m = piksi.lever_arm_m;
+            // The tracker's yaw is ENU (counter-clockwise from east).
+            settings.initial_yaw_rad = Some(std::f64::consts::FRAC_PI_2 - motion.start_heading_rad);
+            settings.heading_from_motion = false;
+            let source =
+                Source::parse(&format!("udp://127.0.0.1:{port}")).map_err(std::io::Error::other)?;
+            specs.push(TrackerSpec { settings, source });
+            let target: SocketAddr = ([127, 0, 0, 1], port).into();
+            let emitter = PiksiEmitter::spawn(
+                &subject.name,
+                SimPiksi::new(piksi),
+                target,
+                LinkImpairment::default(),
+            )
+            .map_err(std::io::Error::other)?;
+            emitters.push(emitter);
+        }
+        Ok(SubjectTrackers { emitters, specs })
+    }
+
+    /// Start every path motion now (a scene script's subjects all at once); false where none
+    /// had one to start.
+    pub fn start_paths(&self) -> bool {
+        let mut any = false;
+        for emitter in &self.emitters {
+            any |= emitter.control().start_path().unwrap_or(false);
+        }
+        any
+    }
+
+    /// Each subject's true head centre now (the simulators' clocks), in scene order.
+    pub fn true_positions_m(&self) -> Vec<Vec3> {
+        self.emitters
+            .iter()
+            .map(|e| {
+                let control = e.control();
+                control.truth(control.now_s()).head_m
+            })
+            .collect()
+    }
+}
+
 impl SimulatedField {
     /// Start the Solo (sending its telemetry to `gcs`, standing at `vehicle_start`) and a
     /// tracker per subject of `scene`.
@@ -86,39 +172,9 @@ impl SimulatedField {
         drone.origin = Some(origin);
         drone.lever_arm_m = onboard.lever_arm_m;
         let vehicle = simulated_vehicle(gcs, vehicle_start, origin, Some(onboard))?;
-        let mut trackers = Vec::new();
-        let mut specs = Vec::new();
-        for (i, subject) in scene.subjects.iter().enumerate() {
-            let sender = FIRST_SENDER + i as u16;
-            let port = free_port()?;
-            let heading_rad = subject.gaze.y.atan2(subject.gaze.x);
-            let ground = Vec3::new(subject.position_m.x, subject.position_m.y, 0.0);
-            let piksi = PiksiConfig::new(
-                sender,
-                NoiseProfile::rtk(),
-                Motion::new(MotionScript::Swaying, ground, heading_rad),
-                origin,
-                u64::from(sender),
-            );
-            let mut settings = TrackerSettings::named(&subject.name);
-            settings.sender_id = Some(sender);
-            settings.origin = Some(origin);
-            settings.lever_arm_m = piksi.lever_arm_m;
-            settings.initial_yaw_rad = Some(heading_rad);
-            settings.heading_from_motion = false;
-            let source =
-                Source::parse(&format!("udp://127.0.0.1:{port}")).map_err(std::io::Error::other)?;
-            specs.push(TrackerSpec { settings, source });
-            let target: SocketAddr = ([127, 0, 0, 1], port).into();
-            let emitter = PiksiEmitter::spawn(
-                &subject.name,
-                SimPiksi::new(piksi),
-                target,
-                LinkImpairment::default(),
-            )
-            .map_err(std::io::Error::other)?;
-            trackers.push(emitter);
-        }
+        let subjects = SubjectTrackers::start(scene, &SubjectTrackers::swaying(scene), origin)?;
+        let trackers = subjects.emitters;
+        let mut specs = subjects.specs;
         specs.push(TrackerSpec {
             settings: drone,
             source: Source::parse(&format!("udp://127.0.0.1:{drone_port}"))

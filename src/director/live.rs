@@ -196,9 +196,17 @@ impl SetpointSource for LiveSource {
             self.controller.set_mode(mode);
         }
         self.update_tracks();
-        let tick =
-            self.controller
-                .step(&self.scene, &self.tracks, &self.library, 1.0 / self.rate_hz);
+        let vehicle = self
+            .world
+            .vehicle_m(&self.session.state())
+            .map(|(p, v, _)| (p, v));
+        let tick = self.controller.step(
+            &self.scene,
+            &self.tracks,
+            vehicle,
+            &self.library,
+            1.0 / self.rate_hz,
+        );
         let primary = self.controller.framed_subject(&self.library);
         let error = self.framing_now(&tick, primary);
         {

@@ -82,6 +82,7 @@ struct LiveDoc {
     max_zoom_rate_deg_s: f64,
     subject_speed_uncertainty_m_s: f64,
     after_stop_s: f64,
+    escape_margin_m: f64,
     yield_order: YieldOrderDoc,
 }
 
@@ -112,6 +113,7 @@ impl Default for LiveDoc {
             max_zoom_rate_deg_s: p.max_zoom_rate_rad_s.to_degrees(),
             subject_speed_uncertainty_m_s: p.subject_speed_uncertainty_m_s,
             after_stop_s: p.after_stop_s,
+            escape_margin_m: p.escape_margin_m,
             yield_order: match p.yield_order {
                 YieldOrder::SizeFirst => YieldOrderDoc::SizeFirst,
                 YieldOrder::PlacementFirst => YieldOrderDoc::PlacementFirst,
@@ -139,6 +141,7 @@ impl From<LiveDoc> for LiveParams {
             max_zoom_rate_rad_s: doc.max_zoom_rate_deg_s.to_radians(),
             subject_speed_uncertainty_m_s: doc.subject_speed_uncertainty_m_s,
             after_stop_s: doc.after_stop_s,
+            escape_margin_m: doc.escape_margin_m,
             yield_order: match doc.yield_order {
                 YieldOrderDoc::SizeFirst => YieldOrder::SizeFirst,
                 YieldOrderDoc::PlacementFirst => YieldOrder::PlacementFirst,

@@ -11,6 +11,7 @@
 //! subject's tracker goes stale; the tracking error is printed once a second.
 
 mod interrupt;
+mod live;
 mod tally;
 
 use crate::director::pose::{clearance_m, current_pose};
@@ -30,6 +31,7 @@ use crate::core::geometry::Vec3;
 use crate::core::plan::plan_move;
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
 use crate::core::transition::solver::BlendWorkspace;
+use crate::director::field::SubjectTrackers;
 use crate::files::{default_vehicle_path, load_field_config, load_scene, load_vehicle};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
@@ -37,9 +39,10 @@ use crate::link::{
     LinkError, LinkUrl, Readiness, Session, SessionSettings, SettleTolerance, Stream,
     StreamSettings, TakeOffTimeouts, abort_and_hold, flight_guards, settle,
 };
-use crate::sim::{SoloConfig, SoloServer};
+use crate::sim::{SceneScript, SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
 use interrupt::Interrupt;
+use live::{LiveFlight, fly_live};
 use tally::Tally;
 
 #[derive(Debug, Args)]
@@ -91,6 +94,18 @@ pub struct FlyArgs {
     /// With --signing-key: drop unsigned frames from the vehicle.
     #[arg(long, requires = "signing_key")]
     pub require_signed: bool,
+    /// Keep the last shot live once its move ends: the composition kept as the subjects move
+    /// (DESIGN section 10), for --hold seconds (default: until Ctrl-C), then hold (BRAKE).
+    #[arg(long)]
+    pub live: bool,
+    /// With --live: how long the shot stays live, seconds.
+    #[arg(long, value_name = "S", requires = "live")]
+    pub hold: Option<f64>,
+    /// Simulated trackers for the scene's subjects that move as this scene script says
+    /// (walk-together, walk-away, at-camera, circling, jog, stop-and-go), from the moment the
+    /// shot goes live; without --config.
+    #[arg(long, value_name = "NAME", conflicts_with = "config")]
+    pub script: Option<SceneScript>,
 }
 
 impl FlyArgs {
@@ -124,11 +139,19 @@ const SETTLE_TIMEOUT: Duration = Duration::from_secs(5);
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
     let field = args.config.as_deref().map(load_field_config).transpose()?;
-    let hub = match &field {
-        Some(f) => Some(Arc::new(
-            TrackingHub::start(f.trackers.clone(), None)
-                .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?,
-        )),
+    let scripted = match args.script {
+        Some(script) => Some(scripted_trackers(args, &scene, library, script)?),
+        None => None,
+    };
+    let specs = match (&field, &scripted) {
+        (Some(f), _) => Some(f.trackers.clone()),
+        (None, Some(t)) => Some(t.specs.clone()),
+        (None, None) => None,
+    };
+    let hub = match specs {
+        Some(specs) => Some(Arc::new(TrackingHub::start(specs, None).map_err(|e| {
+            CliError::BadInput(format!("cannot start the trackers: {e}"))
+        })?)),
         None => None,
     };
     let roles = hub
@@ -299,6 +322,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             height_m: b[2],
         }),
         (None, Some(f), _) => Some(f.base),
+        (None, None, Some(_)) if scripted.is_some() => Some(crate::sim::solo::DEFAULT_HOME),
         (None, None, Some(_)) => None,
         (None, None, None) => Some(crate::sim::solo::DEFAULT_HOME),
     };
@@ -329,6 +353,12 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
     let plan_settings = flight_plan_settings(&profile);
     let mut workspace = BlendWorkspace::default();
     let mut tally = Tally::default();
+    if args.live {
+        tally.expect_framing();
+    }
+    // The last move's shot and final setpoint, and the frame it was flown in: where a live
+    // shot starts.
+    let mut last_move = None;
     for (k, (shot_type, _)) in args.to.iter().enumerate() {
         if interrupt.is_set() {
             tally.abort_confirm_ms = held_ms(&interrupt);
@@ -436,6 +466,18 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
         if tally.abort_confirm_ms.is_some() || report.stopped.is_some() {
             break;
         }
+        if k + 1 == args.to.len() {
+            let request = ShotRequest {
+                shot: *shot_type,
+                primary: primaries[k],
+                side: Some(side),
+            };
+            last_move = plan
+                .trajectory
+                .samples
+                .last()
+                .map(|end| (request, *end, world));
+        }
         // Let the vehicle come to rest on the shot before the next move is planned from its
         // pose (it overshoots a stop and returns slowly).
         if k + 1 < args.to.len() {
@@ -463,8 +505,76 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             }
         }
     }
+    if args.live
+        && let Some((request, end, world)) = last_move
+        && !interrupt.is_set()
+    {
+        if let Some(trackers) = &scripted
+            && trackers.start_paths()
+        {
+            eprintln!(
+                "fly: the subjects start: {}",
+                args.script.map_or("", |s| s.describe())
+            );
+        }
+        let flight = LiveFlight {
+            session: &session,
+            profile: &profile,
+            library,
+            scene: &scene,
+            hub: hub.as_ref(),
+            roles: &roles,
+            world,
+            gimbal,
+            interrupt: &interrupt,
+        };
+        fly_live(&flight, request, &end, args.hold, &mut tally, out)?;
+        if interrupt.is_set() {
+            tally.abort_confirm_ms = held_ms(&interrupt);
+        }
+    }
     writeln!(out, "{}", tally.summary())?;
     Ok(())
+}
+
+/// Simulated trackers for the scene's subjects, moving as `script` says once started, around
+/// the simulated Solo's origin (or `--base`).
+fn scripted_trackers(
+    args: &FlyArgs,
+    scene: &crate::core::model::Scene,
+    library: &ShotLibrary,
+    script: SceneScript,
+) -> Result<SubjectTrackers, CliError> {
+    if args.vehicle.is_some() && args.base.is_none() {
+        return Err(CliError::BadInput(
+            "--script with --vehicle needs --base: the simulated trackers' ENU origin".into(),
+        ));
+    }
+    let origin = match &args.base {
+        Some(b) => GeodeticOrigin {
+            lat_deg: b[0],
+            lon_deg: b[1],
+            height_m: b[2],
+        },
+        None => crate::sim::solo::DEFAULT_HOME,
+    };
+    // The script is laid out around the first shot's camera, as composed in the scene.
+    let planning =
+        subjects::planning_scene(scene, None, FLIGHT_MARGIN_M).map_err(CliError::NoSafeResult)?;
+    let side = session_side(&planning).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
+    let request = ShotRequest {
+        shot: args.to[0].0,
+        primary: None,
+        side: Some(side),
+    };
+    let camera_m = compose(&planning, library, &request)
+        .map(|shot| shot.pose.look_from_m)
+        .unwrap_or_else(|_| {
+            let [a, b] = &scene.subjects;
+            0.5 * (a.position_m + b.position_m)
+        });
+    SubjectTrackers::start(scene, &script.motions(scene, camera_m), origin)
+        .map_err(|e| CliError::BadInput(format!("cannot start the simulated trackers: {e}")))
 }
 
 /// The hold Ctrl-C started: its confirmation time, or `None` (and why, on stderr).

@@ -1,9 +1,11 @@
 //! What `fly` adds up over its transitions, and the summary line of DESIGN section 7 it ends
 //! with (normative: `{"summary": {"transitions", "tracking_rms_m", "tracking_max_m",
-//! "min_clearance_m", "stream_jitter_p99_ms", "abort_confirm_ms"}}`).
+//! "min_clearance_m", "stream_jitter_p99_ms", "abort_confirm_ms"}}`, and with `--live` DESIGN
+//! section 10's `"framing_rms"` and `"framing_p95"`).
 
 use serde_json::{Value, json};
 
+use crate::core::framing::FramingSummary;
 use crate::link::StreamReport;
 
 #[derive(Debug)]
@@ -17,6 +19,8 @@ pub struct Tally {
     pub min_clearance_m: f64,
     /// The time to the BRAKE confirmation, where a hold ended the flight.
     pub abort_confirm_ms: Option<f64>,
+    /// Every live tick's framing error (frame widths), where a shot was live (`--live`).
+    framing: Option<Vec<f64>>,
 }
 
 impl Default for Tally {
@@ -29,6 +33,7 @@ impl Default for Tally {
             jitter_p99_ms: 0.0,
             min_clearance_m: f64::INFINITY,
             abort_confirm_ms: None,
+            framing: None,
         }
     }
 }
@@ -43,6 +48,20 @@ impl Tally {
         self.jitter_p99_ms = self.jitter_p99_ms.max(report.jitter_p99_ms);
     }
 
+    /// A live segment's framing errors (tracked positions), frame widths.
+    pub fn add_framing(&mut self, errors: &[f64]) {
+        self.framing
+            .get_or_insert_with(Vec::new)
+            .extend_from_slice(errors);
+    }
+
+    /// Whether a live segment was flown: the summary then carries the framing fields.
+    pub fn expect_framing(&mut self) {
+        self.framing.get_or_insert_with(Vec::new);
+    }
+
+    /// The summary line; with a live segment it adds `"framing_rms"` and `"framing_p95"` (DESIGN
+    /// section 10: over the live segments, null where no tick was measured).
     pub fn summary(&self) -> Value {
         let rms = if self.compared > 0 {
             (self.squared_m2 / self.compared as f64).sqrt()
@@ -54,11 +73,17 @@ impl Tally {
         } else {
             0.0
         };
-        json!({"summary": {"transitions": self.transitions, "tracking_rms_m": rms,
+        let mut summary = json!({"transitions": self.transitions, "tracking_rms_m": rms,
                            "tracking_max_m": self.worst_m,
                            "min_clearance_m": clearance,
                            "stream_jitter_p99_ms": self.jitter_p99_ms,
-                           "abort_confirm_ms": self.abort_confirm_ms}})
+                           "abort_confirm_ms": self.abort_confirm_ms});
+        if let Some(errors) = &self.framing {
+            let framing = FramingSummary::of(errors);
+            summary["framing_rms"] = json!(framing.map(|f| f.rms));
+            summary["framing_p95"] = json!(framing.map(|f| f.p95));
+        }
+        json!({ "summary": summary })
     }
 }
 

@@ -60,6 +60,9 @@ pub struct LiveParams {
     /// How long the subjects are taken to walk on once a stop has brought the vehicle to
     /// rest, seconds: each stop is checked against the moving spheres until then.
     pub after_stop_s: f64,
+    /// Below this stop clearance the setpoint already bends towards the escape (the closer,
+    /// the more), metres.
+    pub escape_margin_m: f64,
     pub yield_order: YieldOrder,
 }
 
@@ -74,7 +77,7 @@ impl Default for LiveParams {
             aim_lead_s: 0.15,
             follow_bandwidth_rad_s: 2.5,
             max_speed_m_s: 6.0,
-            max_acceleration_m_s2: 2.0,
+            max_acceleration_m_s2: 1.5,
             max_jerk_m_s3: 5.0,
             escape_jerk_m_s3: 5.0,
             max_angular_acceleration_rad_s2: 60f64.to_radians(),
@@ -82,6 +85,7 @@ impl Default for LiveParams {
             max_zoom_rate_rad_s: 10f64.to_radians(),
             subject_speed_uncertainty_m_s: 0.1,
             after_stop_s: 1.0,
+            escape_margin_m: 1.0,
             yield_order: YieldOrder::SizeFirst,
         }
     }
@@ -91,7 +95,7 @@ impl LiveParams {
     /// 0 for a standing subject, 1 for a walking one, smooth (C1) in between.
     pub fn motion_share(&self, speed_m_s: f64) -> f64 {
         let span = self.moving_speed_m_s - self.standing_speed_m_s;
-        if !(span > 0.0) {
+        if span.is_nan() || span <= 0.0 {
             return if speed_m_s >= self.moving_speed_m_s {
                 1.0
             } else {
@@ -130,6 +134,7 @@ impl LiveParams {
                 self.subject_speed_uncertainty_m_s,
             ),
             ("live.after_stop_s", self.after_stop_s),
+            ("live.escape_margin_m", self.escape_margin_m),
         ];
         for (name, value) in positive {
             if !(value > 0.0 && value.is_finite()) {

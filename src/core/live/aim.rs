@@ -39,7 +39,7 @@ pub fn view_to(
     let b = (1.0 - 2.0 * screen.1) * tan_half_h / aspect;
     let n = (1.0 + a * a + b * b).sqrt();
     let s = n * d.z / (distance * (1.0 + b * b).sqrt());
-    if !(s.abs() <= 1.0) {
+    if s.is_nan() || s.abs() > 1.0 {
         return None;
     }
     let pitch_rad = s.asin() - b.atan();

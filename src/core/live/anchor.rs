@@ -147,10 +147,17 @@ mod tests {
         assert!((anchor.position_m.x - (0.5 - params.deadband_m)).abs() < 1e-12);
         // Turning 30 degrees moves the gaze by the excess over the gaze deadband.
         anchor.follow(
-            &track(Vec3::new(0.5, 0.0, 0.0), Vec3::zeros(), 0.5236),
+            &track(
+                Vec3::new(0.5, 0.0, 0.0),
+                Vec3::zeros(),
+                std::f64::consts::FRAC_PI_6,
+            ),
             &params,
         );
-        assert!((anchor.heading_rad - (0.5236 - params.gaze_deadband_rad)).abs() < 1e-9);
+        assert!(
+            (anchor.heading_rad - (std::f64::consts::FRAC_PI_6 - params.gaze_deadband_rad)).abs()
+                < 1e-9
+        );
         assert!((wrap_rad(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
     }
 }

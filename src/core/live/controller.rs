@@ -11,7 +11,9 @@ use crate::core::live::anchor::{Anchor, wrap_rad};
 use crate::core::live::follow::{
     Angle, AngleLimits, Kinematic, MotionLimits, advance, clamp_norm, follow_angle, jerk_towards,
 };
-use crate::core::live::safety::{MovingSphere, stop_clearance_m, tick_clearance_m};
+use crate::core::live::safety::{
+    MovingSphere, escape_clearance_m, stop_clearance_m, tick_clearance_m,
+};
 use crate::core::live::{LiveParams, YieldOrder};
 use crate::core::model::Scene;
 use crate::core::shots::{Shot, ShotLibrary, ShotRequest, compose};
@@ -36,8 +38,9 @@ pub enum LiveStatus {
     /// placement (the aim is rate-limited) give.
     Yielding { size: bool, placement: bool },
     /// A subject's predicted motion leaves no room on the followed path: the camera is pushed
-    /// away (the shot gives).
-    Escaping,
+    /// away (the shot gives); `short_m` where even the escape is short of the link-loss rule
+    /// (escaping on keeps out of the spheres, but a stop now would not).
+    Escaping { short_m: Option<f64> },
     /// The shot could not be composed where the subjects are now (the last pose is kept).
     NoShot(String),
     /// No motion keeps the camera out of every sphere: hold (BRAKE) now.
@@ -57,7 +60,13 @@ impl LiveStatus {
                     _ => "placement yields",
                 }
             ),
-            LiveStatus::Escaping => "live: a subject comes too close: the camera backs away".into(),
+            LiveStatus::Escaping { short_m: None } => {
+                "live: a subject comes too close: the camera backs away".into()
+            }
+            LiveStatus::Escaping { short_m: Some(m) } => format!(
+                "live: WARNING: a subject comes at the camera faster than it can back away \
+                 ({m:.2} m short of the link-loss rule)"
+            ),
             LiveStatus::NoShot(why) => format!("live: no shot where the subjects are: {why}"),
             LiveStatus::Hold(why) => format!("live: HOLD: {why}"),
         }
@@ -76,6 +85,25 @@ pub struct LiveTick {
     pub goal_m: Option<Vec3>,
     /// The least clearance of the setpoint's stops to the moving spheres, metres.
     pub stop_clearance_m: f64,
+}
+
+/// A setpoint's clearances to the moving spheres, metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Clearance {
+    /// The link-loss rule's: both stops followed until `after_stop_s` past rest.
+    rule_m: f64,
+    /// The rule's where it holds, else that of escaping on at the vehicle's acceleration with
+    /// the stream alive (and the tick's): below 0, no safe motion is left.
+    strict_m: f64,
+}
+
+/// The setpoint chosen for the next tick.
+#[derive(Clone, Copy, Debug)]
+struct Next {
+    state: Kinematic,
+    jerk_m_s3: Vec3,
+    clearance: Clearance,
+    escaping: bool,
 }
 
 /// The re-composed pose the camera follows.
@@ -99,6 +127,15 @@ const PLACEMENT_TOLERANCE_RAD: f64 = 0.01;
 const ESCAPE_BLENDS: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
 /// Weight of straight up in the escape direction (people stand on the ground).
 const ESCAPE_UP: f64 = 0.3;
+/// The time constant with which a motion allowance shrinks once a subject slows or turns
+/// away, seconds.
+const ALLOWANCE_DECAY_S: f64 = 3.0;
+/// How far above the geofence's floor a live pose is held, metres.
+const GOAL_FLOOR_M: f64 = 0.7;
+/// What a BRAKE run keeps above the geofence's floor, metres.
+const FLOOR_MARGIN_M: f64 = 0.5;
+/// The share of the vehicle's climb and descent rates a live camera uses.
+const LIVE_VERTICAL_SHARE: f64 = 0.25;
 /// Smoothing of the aim's rate feed-forward (per tick).
 const AIM_RATE_SMOOTHING: f64 = 0.3;
 
@@ -120,6 +157,8 @@ pub struct LiveController {
     locked: Option<Goal>,
     aim_rates: (f64, f64),
     last_aim: Option<(f64, f64)>,
+    /// Each subject's motion allowance now, metres: up at once, down slowly.
+    allowances_m: [f64; 2],
     t_s: f64,
 }
 
@@ -158,6 +197,7 @@ impl LiveController {
             locked: None,
             aim_rates: (0.0, 0.0),
             last_aim: None,
+            allowances_m: [0.0; 2],
             t_s: start.t_s,
         }
     }
@@ -179,16 +219,15 @@ impl LiveController {
 
     /// The scene the shot is composed in: `template` (names, heights, spheres, camera) with
     /// each subject at its anchor `ahead_s` on, facing its anchor's gaze, its sphere grown by
-    /// the margin and its tracker's uncertainty.
+    /// the margin, its tracker's uncertainty and its motion allowance.
     fn predicted_scene(&self, template: &Scene, tracks: &[SubjectTrack; 2], ahead_s: f64) -> Scene {
         let mut scene = template.clone();
         if let Some(anchors) = &self.anchors {
-            for ((subject, anchor), track) in scene.subjects.iter_mut().zip(anchors).zip(tracks) {
-                subject.position_m = anchor.predicted_m(track, ahead_s);
-                subject.gaze = anchor.gaze();
-                subject.d_min_m += self.margin_m
-                    + UNCERTAINTY_SIGMAS * track.sigma_m
-                    + self.motion_allowance_m(track, anchor.motion_share);
+            for (i, subject) in scene.subjects.iter_mut().enumerate() {
+                subject.position_m = anchors[i].predicted_m(&tracks[i], ahead_s);
+                subject.gaze = anchors[i].gaze();
+                subject.d_min_m +=
+                    self.margin_m + UNCERTAINTY_SIGMAS * tracks[i].sigma_m + self.allowances_m[i];
             }
         }
         scene
@@ -196,14 +235,21 @@ impl LiveController {
 
     /// How much further from a moving subject the shot stands, so that the stops of a camera
     /// moving with it stay clear: the ground a stop from the subject's speed loses to it (the
-    /// link-loss brake, `|u|^2 / (2 a_b)`) and the sphere's growth until the stop's check
-    /// ends, both as far as it walks.
+    /// link-loss brake, `|u|^2 / (2 a_b)`), its speed towards the camera over the guided
+    /// timeout and the time after the stop, and the sphere's growth until the stop's check
+    /// ends, all as far as it walks.
     fn motion_allowance_m(&self, track: &SubjectTrack, motion_share: f64) -> f64 {
         let speed = track.velocity_m_s.norm();
         let link = &self.profile.link;
         let stop_s = link.guid_timeout_s + speed / link.brake_deceleration_m_s2;
+        // A subject walking at the camera closes on a stopped vehicle for the whole stop and
+        // after it: its speed towards the camera counts for that long.
+        let towards_m_s = (self.motion.position_m - track.position_m)
+            .try_normalize(1e-9)
+            .map_or(0.0, |d| track.velocity_m_s.dot(&d).max(0.0));
         motion_share
             * (speed * speed / (2.0 * link.brake_deceleration_m_s2)
+                + towards_m_s * (link.guid_timeout_s + self.params.after_stop_s)
                 + self.params.subject_speed_uncertainty_m_s * (stop_s + self.params.after_stop_s))
     }
 
@@ -224,8 +270,10 @@ impl LiveController {
     fn inside_fence(&self, p: &Vec3) -> Vec3 {
         let fence = &self.profile.geofence;
         let mut q = *p;
-        q.z =
-            q.z.clamp(fence.min_altitude_m + 0.5, fence.max_altitude_m - 1.0);
+        q.z = q.z.clamp(
+            fence.min_altitude_m + GOAL_FLOOR_M,
+            fence.max_altitude_m - 1.0,
+        );
         let reach = fence.max_distance_m - 5.0;
         let horizontal = q.x.hypot(q.y);
         if horizontal > reach && horizontal > 0.0 {
@@ -233,6 +281,28 @@ impl LiveController {
             q.y *= reach / horizontal;
         }
         q
+    }
+
+    /// `state` with its sink held to what the BRAKE run can stop above the geofence's floor
+    /// (with a margin: the run goes on along the velocity for the profile's time), and its
+    /// climb and sink to a share of the vehicle's rates (a live camera rises and sinks gently).
+    fn above_floor(&self, mut state: Kinematic) -> Kinematic {
+        let link = &self.profile.link;
+        let reach_s = link.brake_mode_time_constant_s
+            + state.velocity_m_s.norm() / (2.0 * link.brake_mode_lean_decel_m_s2);
+        let room_m = state.position_m.z - self.profile.geofence.min_altitude_m - FLOOR_MARGIN_M;
+        let sink_m_s = (room_m.max(0.0) / reach_s)
+            .min(LIVE_VERTICAL_SHARE * self.profile.max_descent_rate_m_s);
+        if state.velocity_m_s.z < -sink_m_s {
+            state.velocity_m_s.z = -sink_m_s;
+            state.acceleration_m_s2.z = state.acceleration_m_s2.z.max(0.0);
+        }
+        let climb_m_s = LIVE_VERTICAL_SHARE * self.profile.max_climb_rate_m_s;
+        if state.velocity_m_s.z > climb_m_s {
+            state.velocity_m_s.z = climb_m_s;
+            state.acceleration_m_s2.z = state.acceleration_m_s2.z.min(0.0);
+        }
+        state
     }
 
     /// The spheres the setpoint's stops must clear: each subject's (its radius grown by its
@@ -273,19 +343,16 @@ impl LiveController {
         }
     }
 
-    /// The clearance of the next setpoint `next` (reached from the current one in `dt_s`).
-    fn clearance_of(&self, next: &Kinematic, spheres: &[MovingSphere], dt_s: f64) -> f64 {
+    /// The clearances of the next setpoint `next` (reached from the current one in `dt_s`):
+    /// the link-loss rule's (its stops followed `after_stop_s` past rest) and, where that
+    /// fails, whether escaping on would still keep out of the spheres.
+    fn clearance_of(&self, next: &Kinematic, spheres: &[MovingSphere], dt_s: f64) -> Clearance {
         let setpoint = Setpoint {
             position_m: next.position_m,
             velocity_m_s: next.velocity_m_s,
             acceleration_m_s2: next.acceleration_m_s2,
         };
-        let stop = stop_clearance_m(
-            &setpoint,
-            &self.profile.link,
-            spheres,
-            self.params.after_stop_s,
-        );
+        let link = &self.profile.link;
         let tick = tick_clearance_m(
             &self.motion.position_m,
             &next.position_m,
@@ -293,7 +360,25 @@ impl LiveController {
             self.profile.max_acceleration_m_s2,
             spheres,
         );
-        stop.min(tick)
+        let rule = stop_clearance_m(&setpoint, link, spheres, self.params.after_stop_s);
+        let strict = if rule >= 0.0 {
+            rule
+        } else {
+            // Short of the rule: is there still a safe motion, escaping on with the stream
+            // alive?
+            let escape = self.escape_direction(spheres) * self.profile.max_acceleration_m_s2;
+            escape_clearance_m(
+                &next.position_m,
+                &next.velocity_m_s,
+                &escape,
+                spheres,
+                link.guid_timeout_s + self.params.after_stop_s,
+            )
+        };
+        Clearance {
+            rule_m: rule.min(tick),
+            strict_m: strict.min(tick),
+        }
     }
 
     /// The unit direction away from the spheres (nearest weighing most) and a little up.
@@ -311,14 +396,10 @@ impl LiveController {
         away.try_normalize(1e-12).unwrap_or_else(Vec3::z)
     }
 
-    /// The next setpoint after `dt_s`: the nominal one where its stops clear the spheres, else
-    /// the least bent towards the escape that does; `Err` with the best found where none does.
-    fn safe_next(
-        &self,
-        goal: Option<&Goal>,
-        spheres: &[MovingSphere],
-        dt_s: f64,
-    ) -> (Kinematic, Vec3, f64, bool) {
+    /// The next setpoint after `dt_s`: the nominal one where its stops clear the spheres by
+    /// the escape margin, else the least bent towards the escape that keeps the link-loss
+    /// rule, else the one that comes closest to keeping it.
+    fn safe_next(&self, goal: Option<&Goal>, spheres: &[MovingSphere], dt_s: f64) -> Next {
         let limits = self.follow_limits();
         let (goal_m, goal_m_s) = match goal {
             Some(g) => (g.look_from_m, g.velocity_m_s),
@@ -327,8 +408,22 @@ impl LiveController {
         let nominal_jerk = jerk_towards(&self.motion, &goal_m, &goal_m_s, &limits);
         let nominal = advance(&self.motion, &nominal_jerk, dt_s, &limits);
         let clearance = self.clearance_of(&nominal, spheres, dt_s);
-        if clearance >= 0.0 {
-            return (nominal, nominal_jerk, clearance, false);
+        // Within the escape margin the setpoint already bends towards the escape, the more the
+        // closer: a subject who comes on is met early, not at the last tick.
+        let margin = self.params.escape_margin_m;
+        let soft = if margin > 0.0 {
+            ((margin - clearance.rule_m) / margin).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut best = Next {
+            state: nominal,
+            jerk_m_s3: nominal_jerk,
+            clearance,
+            escaping: false,
+        };
+        if clearance.rule_m >= 0.0 && soft == 0.0 {
+            return best;
         }
         let escape = self.escape_limits();
         let away = self.escape_direction(spheres);
@@ -337,26 +432,34 @@ impl LiveController {
             (wanted - self.motion.acceleration_m_s2) / dt_s,
             escape.max_jerk_m_s3,
         );
-        let mut best = (nominal, nominal_jerk, clearance);
-        for blend in ESCAPE_BLENDS {
+        let blends = std::iter::once(soft).chain(ESCAPE_BLENDS.into_iter().filter(|&b| b > soft));
+        for blend in blends {
             let jerk = nominal_jerk * (1.0 - blend) + escape_jerk * blend;
-            let next = advance(&self.motion, &jerk, dt_s, &escape);
-            let c = self.clearance_of(&next, spheres, dt_s);
-            if c >= 0.0 {
-                return (next, jerk, c, true);
+            let state = advance(&self.motion, &jerk, dt_s, &escape);
+            let clearance = self.clearance_of(&state, spheres, dt_s);
+            let candidate = Next {
+                state,
+                jerk_m_s3: jerk,
+                clearance,
+                escaping: true,
+            };
+            if clearance.rule_m >= 0.0 {
+                return candidate;
             }
-            if c > best.2 {
-                best = (next, jerk, c);
+            if clearance.rule_m > best.clearance.rule_m || !best.escaping {
+                best = candidate;
             }
         }
-        (best.0, best.1, best.2, true)
+        best
     }
 
-    /// One tick: the subjects as tracked now, `dt_s` after the last tick.
+    /// One tick: the subjects as tracked now, `dt_s` after the last tick, and where the vehicle
+    /// reports itself (position and velocity), where known.
     pub fn step(
         &mut self,
         template: &Scene,
         tracks: &[SubjectTrack; 2],
+        vehicle: Option<(Vec3, Vec3)>,
         library: &ShotLibrary,
         dt_s: f64,
     ) -> LiveTick {
@@ -371,6 +474,14 @@ impl LiveController {
                 self.anchors = Some(std::array::from_fn(|i| {
                     Anchor::new(&tracks[i], &template.subjects[i].gaze)
                 }));
+            }
+        }
+        // The allowances grow at once (safety) and shrink slowly (no back-and-forth).
+        if let Some(anchors) = self.anchors {
+            let keep = (-dt_s / ALLOWANCE_DECAY_S).exp();
+            for (i, anchor) in anchors.iter().enumerate() {
+                let wanted = self.motion_allowance_m(&tracks[i], anchor.motion_share);
+                self.allowances_m[i] = wanted.max(self.allowances_m[i] * keep);
             }
         }
         let lead_s = self.params.lead_s;
@@ -402,15 +513,18 @@ impl LiveController {
             LiveMode::Locked => self.locked.or(self.goal),
         };
         let spheres = self.spheres(template, tracks);
-        let (next, jerk, stop_clearance_m, escaping) =
-            self.safe_next(followed.as_ref(), &spheres, dt_s);
-        if stop_clearance_m < 0.0 {
+        let chosen = self.safe_next(followed.as_ref(), &spheres, dt_s);
+        let (next, jerk) = (self.above_floor(chosen.state), chosen.jerk_m_s3);
+        let stop_clearance_m = chosen.clearance.rule_m;
+        if chosen.clearance.strict_m < 0.0 {
             status = LiveStatus::Hold(format!(
                 "no motion keeps the camera out of the spheres of moving subjects ({:.2} m short)",
-                -stop_clearance_m
+                -chosen.clearance.strict_m
             ));
-        } else if escaping {
-            status = LiveStatus::Escaping;
+        } else if chosen.escaping {
+            status = LiveStatus::Escaping {
+                short_m: (stop_clearance_m < 0.0).then_some(-stop_clearance_m),
+            };
         }
         // The view: aimed from where the camera will be, at the framed point where the
         // subjects will be, or along the pose's own view.
@@ -423,7 +537,10 @@ impl LiveController {
             Some(p) => aim_scene.subjects[p].position_m,
             None => 0.5 * (aim_scene.subjects[0].position_m + aim_scene.subjects[1].position_m),
         };
-        let aim_from = next.position_m + next.velocity_m_s * self.params.aim_lead_s;
+        // Aimed from where the vehicle is (as it reports), else from the setpoint: a vehicle
+        // that lags keeps the framed point at its target all the same.
+        let (from_m, from_m_s) = vehicle.unwrap_or((next.position_m, next.velocity_m_s));
+        let aim_from = from_m + from_m_s * self.params.aim_lead_s;
         let wanted_view = match (self.params.yield_order, followed) {
             (YieldOrder::PlacementFirst, Some(g)) => {
                 let f = g.look_at_m - g.look_from_m;

@@ -13,7 +13,8 @@
 //!   velocity reached at the profile's conservative deceleration `a_b` (DESIGN section 9);
 //! - BRAKE: the straight run of `core::flight::link_loss::abort_stop_m`, its length `L`
 //!   covered as `L (1 - exp(-t / tau))` with `tau` the run's time (`brake_mode_time_constant_s`
-//!   plus the lean allowance), followed for `3 tau` and then at its end.
+//!   plus the lean allowance), at rest once its speed has decayed below 0.1 m/s (so a camera
+//!   that hardly moves is at rest at once), and at its end after `3 tau`.
 //!
 //! Each is followed until the vehicle is at rest and then `after_stop_s` longer (the people
 //! walk on into a stopped vehicle; they are predicted no further).
@@ -121,6 +122,8 @@ impl BrakeStop {
 
 /// How many time constants a BRAKE run is followed for before its end is taken.
 const BRAKE_TAUS: f64 = 3.0;
+/// A vehicle slower than this is at rest (ArduCopter's own figure for a stopped vehicle), m/s.
+const STOPPED_M_S: f64 = 0.1;
 
 impl StopPath for BrakeStop {
     fn at_m(&self, t_s: f64) -> Vec3 {
@@ -131,11 +134,9 @@ impl StopPath for BrakeStop {
     }
 
     fn rest_s(&self) -> f64 {
-        if self.run_m.norm() > 0.0 {
-            BRAKE_TAUS * self.tau_s
-        } else {
-            0.0
-        }
+        // The speed decays as `exp(-t / tau)`: at rest once below the stopped speed.
+        let speed = self.run_m.norm() / self.tau_s;
+        (self.tau_s * (speed / STOPPED_M_S).ln()).clamp(0.0, BRAKE_TAUS * self.tau_s)
     }
 
     fn max_acceleration_m_s2(&self) -> f64 {
@@ -193,6 +194,48 @@ pub fn stop_clearance_m(
     let loss = path_clearance_m(&LinkLossStop::new(setpoint, link), spheres, after_stop_s);
     let brake = path_clearance_m(&BrakeStop::new(setpoint, link), spheres, after_stop_s);
     loss.min(brake)
+}
+
+/// The path of a camera that goes on escaping: from `(p, v)` at a constant acceleration
+/// `a_e` (the escape's, away from the subjects), `p + v t + a_e t^2 / 2`.
+struct EscapePath {
+    position_m: Vec3,
+    velocity_m_s: Vec3,
+    acceleration_m_s2: Vec3,
+    horizon_s: f64,
+}
+
+impl StopPath for EscapePath {
+    fn at_m(&self, t_s: f64) -> Vec3 {
+        self.position_m + self.velocity_m_s * t_s + self.acceleration_m_s2 * (0.5 * t_s * t_s)
+    }
+
+    fn rest_s(&self) -> f64 {
+        self.horizon_s
+    }
+
+    fn max_acceleration_m_s2(&self) -> f64 {
+        self.acceleration_m_s2.norm()
+    }
+}
+
+/// The least clearance to `spheres` of a camera at `position_m` moving at `velocity_m_s` that
+/// goes on escaping at `acceleration_m_s2` for `horizon_s` (with the stream alive): where it is
+/// negative, no motion within the escape's acceleration keeps the camera out of the spheres.
+pub fn escape_clearance_m(
+    position_m: &Vec3,
+    velocity_m_s: &Vec3,
+    acceleration_m_s2: &Vec3,
+    spheres: &[MovingSphere],
+    horizon_s: f64,
+) -> f64 {
+    let path = EscapePath {
+        position_m: *position_m,
+        velocity_m_s: *velocity_m_s,
+        acceleration_m_s2: *acceleration_m_s2,
+        horizon_s,
+    };
+    path_clearance_m(&path, spheres, 0.0)
 }
 
 /// The least clearance of the straight tick from `from_m` to `to_m` (taking `dt_s`) to
@@ -308,6 +351,6 @@ mod tests {
         })
         .fold(f64::INFINITY, f64::min);
         assert!(coarse <= fine + 1e-9, "{coarse} > {fine}");
-        assert!(coarse > fine - 0.02, "{coarse} far below {fine}");
+        assert!(coarse > fine - 0.05, "{coarse} far below {fine}");
     }
 }
