@@ -340,6 +340,18 @@ mod tests {
     }
 
     #[test]
+    fn the_bundled_live_table_is_the_defaults_and_a_bad_key_is_named() {
+        let profile = parse(&bundled()).expect("the bundled profile is valid");
+        assert_eq!(profile.live, LiveParams::default());
+        let bad = bundled_with("deadband_m", "-0.1");
+        let e = parse(&bad).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("live.deadband_m"), "{e}");
+        assert_eq!(e.line, Some(line_of(&bad, "deadband_m")));
+        let e = parse(&bundled_with("yield_order", "\"sideways\"")).unwrap_err();
+        assert_eq!(e.field.as_deref(), Some("live.yield_order"), "{e}");
+    }
+
+    #[test]
     fn a_pace_factor_below_one_names_the_field() {
         let e = parse(&bundled_with("pace_factor", "0.8")).unwrap_err();
         assert_eq!(e.field.as_deref(), Some("pace_factor"), "{e}");
