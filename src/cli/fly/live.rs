@@ -29,6 +29,8 @@ use crate::tracking::TrackingHub;
 /// How often the framing error is printed while the shot is live.
 const PROGRESS_EVERY: Duration = Duration::from_secs(1);
 const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
+/// How long a new status must last before it is said.
+const STATUS_SETTLE: Duration = Duration::from_millis(500);
 
 /// What the live segment needs from the flight.
 pub struct LiveFlight<'a> {
@@ -108,24 +110,34 @@ pub fn fly_live(
         started.map_err(|e| CliError::NoSafeResult(format!("cannot start the live shot: {e}")))?;
     let began = Instant::now();
     let mut next_progress = began + PROGRESS_EVERY;
-    let mut last_status: Option<LiveStatus> = None;
+    let mut pending = None;
+    let mut said = None;
     while !stream.is_finished() {
         let now = Instant::now();
         let (status, framing) = {
             let p = progress.lock().unwrap_or_else(PoisonError::into_inner);
             (p.status.clone(), p.errors.last().map(|e| e.1))
         };
-        if status.as_ref().map(std::mem::discriminant)
-            != last_status.as_ref().map(std::mem::discriminant)
-        {
-            if let Some(s) = &status {
+        // A change of status is said once it has lasted STATUS_SETTLE (no flicker between
+        // following and backing away); a warning or a hold at once.
+        let urgent = matches!(
+            status,
+            Some(LiveStatus::Hold(_)) | Some(LiveStatus::Escaping { short_m: Some(_) })
+        );
+        let kind = status.as_ref().map(|s| (std::mem::discriminant(s), urgent));
+        if kind != pending.as_ref().map(|(_, k, _)| *k) {
+            pending = status.clone().zip(kind).map(|(s, k)| (s, k, now));
+        }
+        if let Some((s, k, since)) = &pending {
+            let settled = urgent || now.duration_since(*since) >= STATUS_SETTLE;
+            if settled && Some(*k) != said {
                 eprintln!(
                     "fly: [{:.1} s] {}",
                     began.elapsed().as_secs_f64(),
                     s.describe()
                 );
+                said = Some(*k);
             }
-            last_status = status;
         }
         if now >= next_progress {
             next_progress += PROGRESS_EVERY;
