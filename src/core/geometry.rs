@@ -120,6 +120,18 @@ impl LineOfAction {
     }
 }
 
+/// Distance from `c` to the closest point of the segment `a..b`, metres.
+pub fn segment_distance_m(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
+    let ab = b - a;
+    let len_sq = ab.norm_squared();
+    let t = if len_sq > 0.0 {
+        ((c - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + ab * t - c).norm()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

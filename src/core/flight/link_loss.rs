@@ -62,7 +62,7 @@
 //! usage is the larger of the two; its shortest safe duration is `|v_1| tau_b / F`.
 
 use crate::core::flight::link_profile::LinkProfile;
-use crate::core::geometry::Vec3;
+use crate::core::geometry::{Vec3, segment_distance_m};
 use crate::core::transition::blend::BlendSubject;
 
 /// The most the drift's chords may stray from the parabola they stand for near a sphere, metres
@@ -265,18 +265,6 @@ fn usage_of_reach(reach_m: f64, clearance_m: f64) -> f64 {
         return f64::INFINITY;
     }
     reach_m / room
-}
-
-/// Distance from `c` to the closest point of the segment `a..b`, metres.
-fn segment_distance_m(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
-    let ab = b - a;
-    let len_sq = ab.norm_squared();
-    let t = if len_sq > 0.0 {
-        ((c - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a + ab * t - c).norm()
 }
 
 /// Distance along the ray from `position_m` in the unit `direction` to the first point where it

@@ -21,7 +21,7 @@
 
 use crate::core::flight::link_loss::{Setpoint, abort_stop_m};
 use crate::core::flight::link_profile::LinkProfile;
-use crate::core::geometry::Vec3;
+use crate::core::geometry::{Vec3, segment_distance_m};
 
 /// A subject's safety sphere as it is predicted to move.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -142,17 +142,6 @@ impl StopPath for BrakeStop {
     fn max_acceleration_m_s2(&self) -> f64 {
         self.run_m.norm() / (self.tau_s * self.tau_s)
     }
-}
-
-fn segment_distance_m(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
-    let ab = b - a;
-    let len_sq = ab.norm_squared();
-    let t = if len_sq > 0.0 {
-        ((c - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a + ab * t - c).norm()
 }
 
 /// The least clearance of `path`, followed until `after_stop_s` after it comes to rest, to
