@@ -50,21 +50,7 @@ fn setup() -> Setup {
         s.d_min_m += MARGIN_M;
     }
     let shot = compose(&planning, &library, &request).expect("a shot");
-    let f = (shot.pose.look_at_m - shot.pose.look_from_m).normalize();
-    let start = TrajectorySample {
-        t_s: 0.0,
-        look_from_m: shot.pose.look_from_m,
-        velocity_m_s: Vec3::zeros(),
-        acceleration_m_s2: Vec3::zeros(),
-        jerk_m_s3: Vec3::zeros(),
-        look_at_m: shot.pose.look_at_m,
-        yaw_rad: f.y.atan2(f.x),
-        yaw_rate_rad_s: 0.0,
-        gimbal_pitch_rad: f.z.asin(),
-        gimbal_rate_rad_s: 0.0,
-        view_pitch_rad: f.z.asin(),
-        fov_rad: shot.pose.fov_rad,
-    };
+    let start = TrajectorySample::at_rest(&shot.pose);
     let script = SceneScript::WalkTogether;
     let duration_s = script.duration_s(&scene, shot.pose.look_from_m) + 2.0;
     let mut walkers = script

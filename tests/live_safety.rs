@@ -141,21 +141,7 @@ fn live_shots_keep_out_of_the_spheres_of_moving_subjects() {
                 return Ok(());
             };
             let camera0 = first.pose.look_from_m;
-            let f = (first.pose.look_at_m - first.pose.look_from_m).normalize();
-            let start = TrajectorySample {
-                t_s: 0.0,
-                look_from_m: camera0,
-                velocity_m_s: Vec3::zeros(),
-                acceleration_m_s2: Vec3::zeros(),
-                jerk_m_s3: Vec3::zeros(),
-                look_at_m: first.pose.look_at_m,
-                yaw_rad: f.y.atan2(f.x),
-                yaw_rate_rad_s: 0.0,
-                gimbal_pitch_rad: f.z.asin(),
-                gimbal_rate_rad_s: 0.0,
-                view_pitch_rad: f.z.asin(),
-                fov_rad: first.pose.fov_rad,
-            };
+            let start = TrajectorySample::at_rest(&first.pose);
             let walks = [wa, wb];
             let starts = scene.subjects.each_ref().map(|s| s.position_m);
             let directions: [Vec3; 2] = std::array::from_fn(|i| match walks[i].heading_rad {

@@ -98,21 +98,7 @@ fn fly_live(
         s.d_min_m += MARGIN_M;
     }
     let first = compose(&planning, &library, &request).expect("a shot");
-    let f = (first.pose.look_at_m - first.pose.look_from_m).normalize();
-    let start = TrajectorySample {
-        t_s: 0.0,
-        look_from_m: first.pose.look_from_m,
-        velocity_m_s: Vec3::zeros(),
-        acceleration_m_s2: Vec3::zeros(),
-        jerk_m_s3: Vec3::zeros(),
-        look_at_m: first.pose.look_at_m,
-        yaw_rad: f.y.atan2(f.x),
-        yaw_rate_rad_s: 0.0,
-        gimbal_pitch_rad: f.z.asin(),
-        gimbal_rate_rad_s: 0.0,
-        view_pitch_rad: f.z.asin(),
-        fov_rad: first.pose.fov_rad,
-    };
+    let start = TrajectorySample::at_rest(&first.pose);
     let mut controller =
         LiveController::new(request, &start, &profile, LiveParams::default(), MARGIN_M);
     let mut errors = Vec::new();

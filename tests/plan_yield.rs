@@ -129,6 +129,9 @@ fn a_start_inside_a_sphere_is_planned_and_never_comes_closer_to_that_subject() {
                         tally.borrow_mut().not_flyable += 1;
                         return Ok(());
                     }
+                    Err(PlanError::MovingStart(e)) => {
+                        return Err(TestCaseError::fail(format!("a move from rest: {e}")));
+                    }
                 };
                 tally.borrow_mut().planned += 1;
                 let start_m = (start - centre).norm();

@@ -18,6 +18,7 @@
 use crate::core::geometry::Vec3;
 use crate::core::projection::{CameraBasis, MAX_PITCH_RAD, Projector};
 use crate::core::stats::{percentile, rms};
+use crate::core::timing::TrajectorySample;
 
 /// The framing error of a framed point behind the camera (or of unusable input), frame widths.
 pub const BEHIND_CAMERA_ERROR: f64 = 1.0;
@@ -32,6 +33,17 @@ pub struct ReportedCamera {
     pub yaw_rad: f64,
     /// The gimbal's reported pitch, radians, positive up.
     pub gimbal_pitch_rad: f64,
+}
+
+impl ReportedCamera {
+    /// The camera a vehicle at `sample` would report (as commanded: its yaw and gimbal pitch).
+    pub fn commanded(sample: &TrajectorySample) -> Self {
+        Self {
+            position_m: sample.look_from_m,
+            yaw_rad: sample.yaw_rad,
+            gimbal_pitch_rad: sample.gimbal_pitch_rad,
+        }
+    }
 }
 
 /// A shot's framing as it is meant to be: the target of its framed point on the frame (DESIGN

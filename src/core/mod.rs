@@ -9,6 +9,7 @@ pub mod estimation;
 pub mod flight;
 pub mod framing;
 pub mod geometry;
+pub mod handover;
 pub mod live;
 pub mod model;
 pub mod plan;

@@ -109,6 +109,8 @@ pub enum PlanError {
     },
     #[error("not flyable: {0}")]
     NotFlyable(#[from] TimingError),
+    #[error("no safe move from the camera's motion: {0}")]
+    MovingStart(String),
 }
 
 /// The blend problem of moving the camera from `from` to `to` around the scene's subjects.
@@ -153,14 +155,7 @@ pub fn plan_move(
             return Err(PlanError::NoSafeBlend { reason, blocked });
         }
     };
-    let mv = CameraMove {
-        problem,
-        paths: problem.basis(),
-        w: blend.w.clone(),
-        v: blend.v.clone(),
-        look_at_m: [from.look_at_m, to.look_at_m],
-        fov_rad: [from.fov_rad, to.fov_rad],
-    };
+    let mv = camera_move(&problem, &blend, from, to);
     let trajectory = if settings.rest_point_allowance_m > 0.0 || !yielded.is_empty() {
         // The link-loss rule keeps the true spheres (those without the margin); a yielded one
         // is no larger than the start's distance.
@@ -187,6 +182,23 @@ pub fn plan_move(
         trajectory,
         yielded,
     })
+}
+
+/// The untimed move of a solved blend from `from` to `to`.
+pub fn camera_move(
+    problem: &BlendProblem,
+    blend: &BlendSolution,
+    from: &CameraPose,
+    to: &CameraPose,
+) -> CameraMove {
+    CameraMove {
+        problem: *problem,
+        paths: problem.basis(),
+        w: blend.w.clone(),
+        v: blend.v.clone(),
+        look_at_m: [from.look_at_m, to.look_at_m],
+        fov_rad: [from.fov_rad, to.fov_rad],
+    }
 }
 
 /// Shrink each sphere the start stands inside to the start's distance (see the module's doc);

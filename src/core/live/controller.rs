@@ -139,6 +139,32 @@ const LIVE_VERTICAL_SHARE: f64 = 0.25;
 /// Smoothing of the aim's rate feed-forward (per tick).
 const AIM_RATE_SMOOTHING: f64 = 0.3;
 
+/// How much further from a moving subject a shot stands, so that the stops of a camera at
+/// `camera_m` moving with it stay clear: the ground a stop from the subject's speed loses to
+/// it (the link-loss brake, `|u|^2 / (2 a_b)`), its speed towards the camera over the guided
+/// timeout and the time after the stop, and the sphere's growth until the stop's check ends,
+/// all as far as it walks (`motion_share`, `LiveParams::motion_share`), metres.
+pub fn motion_allowance_m(
+    profile: &VehicleProfile,
+    params: &LiveParams,
+    camera_m: &Vec3,
+    track: &SubjectTrack,
+    motion_share: f64,
+) -> f64 {
+    let speed = track.velocity_m_s.norm();
+    let link = &profile.link;
+    let stop_s = link.guid_timeout_s + speed / link.brake_deceleration_m_s2;
+    // A subject walking at the camera closes on a stopped vehicle for the whole stop and
+    // after it: its speed towards the camera counts for that long.
+    let towards_m_s = (camera_m - track.position_m)
+        .try_normalize(1e-9)
+        .map_or(0.0, |d| track.velocity_m_s.dot(&d).max(0.0));
+    motion_share
+        * (speed * speed / (2.0 * link.brake_deceleration_m_s2)
+            + towards_m_s * (link.guid_timeout_s + params.after_stop_s)
+            + params.subject_speed_uncertainty_m_s * (stop_s + params.after_stop_s))
+}
+
 /// Keeps one shot live.
 #[derive(Clone, Debug)]
 pub struct LiveController {
@@ -231,26 +257,6 @@ impl LiveController {
             }
         }
         scene
-    }
-
-    /// How much further from a moving subject the shot stands, so that the stops of a camera
-    /// moving with it stay clear: the ground a stop from the subject's speed loses to it (the
-    /// link-loss brake, `|u|^2 / (2 a_b)`), its speed towards the camera over the guided
-    /// timeout and the time after the stop, and the sphere's growth until the stop's check
-    /// ends, all as far as it walks.
-    fn motion_allowance_m(&self, track: &SubjectTrack, motion_share: f64) -> f64 {
-        let speed = track.velocity_m_s.norm();
-        let link = &self.profile.link;
-        let stop_s = link.guid_timeout_s + speed / link.brake_deceleration_m_s2;
-        // A subject walking at the camera closes on a stopped vehicle for the whole stop and
-        // after it: its speed towards the camera counts for that long.
-        let towards_m_s = (self.motion.position_m - track.position_m)
-            .try_normalize(1e-9)
-            .map_or(0.0, |d| track.velocity_m_s.dot(&d).max(0.0));
-        motion_share
-            * (speed * speed / (2.0 * link.brake_deceleration_m_s2)
-                + towards_m_s * (link.guid_timeout_s + self.params.after_stop_s)
-                + self.params.subject_speed_uncertainty_m_s * (stop_s + self.params.after_stop_s))
     }
 
     /// The pose `ahead_s` on, held inside the geofence.
@@ -480,7 +486,13 @@ impl LiveController {
         if let Some(anchors) = self.anchors {
             let keep = (-dt_s / ALLOWANCE_DECAY_S).exp();
             for (i, anchor) in anchors.iter().enumerate() {
-                let wanted = self.motion_allowance_m(&tracks[i], anchor.motion_share);
+                let wanted = motion_allowance_m(
+                    &self.profile,
+                    &self.params,
+                    &self.motion.position_m,
+                    &tracks[i],
+                    anchor.motion_share,
+                );
                 self.allowances_m[i] = wanted.max(self.allowances_m[i] * keep);
             }
         }

@@ -30,4 +30,6 @@ pub mod follow;
 pub mod safety;
 
 pub use crate::core::flight::live_params::{LiveParams, YieldOrder};
-pub use controller::{LiveController, LiveMode, LiveStatus, LiveTick, SubjectTrack};
+pub use controller::{
+    LiveController, LiveMode, LiveStatus, LiveTick, SubjectTrack, motion_allowance_m,
+};

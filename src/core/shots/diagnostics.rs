@@ -6,8 +6,9 @@
 
 use std::fmt;
 
+use crate::core::framing::FramingTarget;
 use crate::core::geometry::{Side, Vec3};
-use crate::core::model::{CameraPose, Scene};
+use crate::core::model::{CameraIntrinsics, CameraPose, Scene};
 use crate::core::projection::{Projector, ScreenPoint};
 use crate::core::shots::{FramingRules, ShotType};
 
@@ -134,6 +135,16 @@ impl Shot {
         match self.primary {
             Some(p) => scene.subjects[p].position_m,
             None => 0.5 * (scene.subjects[0].position_m + scene.subjects[1].position_m),
+        }
+    }
+
+    /// The shot's target on the frame, with its field of view, for `camera`'s frame.
+    pub fn framing_target(&self, camera: &CameraIntrinsics) -> FramingTarget {
+        FramingTarget {
+            target_x: self.framed_target.0,
+            target_y: self.framed_target.1,
+            fov_rad: self.pose.fov_rad,
+            aspect: camera.aspect,
         }
     }
 

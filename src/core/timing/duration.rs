@@ -87,7 +87,7 @@ pub enum TimingError {
 
 /// The sample as commanded: a view pitch past the gimbal's range by at most
 /// [`GIMBAL_SATURATION_MAX_RAD`] is held at the stop (with zero rate).
-fn commanded(mut s: TrajectorySample, profile: &VehicleProfile) -> TrajectorySample {
+pub fn commanded(mut s: TrajectorySample, profile: &VehicleProfile) -> TrajectorySample {
     let (lo, hi) = (profile.gimbal_pitch_min_rad, profile.gimbal_pitch_max_rad);
     let held = s.view_pitch_rad.clamp(lo, hi);
     if held != s.view_pitch_rad && (held - s.view_pitch_rad).abs() <= GIMBAL_SATURATION_MAX_RAD {

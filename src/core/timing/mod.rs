@@ -12,6 +12,6 @@ pub mod easing;
 pub mod trajectory;
 
 pub use duration::{
-    DEFAULT_RATE_HZ, TimedTrajectory, Timing, TimingError, time_move, time_move_around,
+    DEFAULT_RATE_HZ, TimedTrajectory, Timing, TimingError, commanded, time_move, time_move_around,
 };
-pub use trajectory::{CameraMove, MoveGeometry, TrajectorySample};
+pub use trajectory::{CameraMove, MoveGeometry, TrajectorySample, ViewAngles};

@@ -86,6 +86,15 @@ impl CameraMove {
 }
 
 impl MoveGeometry {
+    /// How fast the look-at moves at this instant of a move that lasts `duration_s`, m/s.
+    pub fn look_at_rate_m_s(&self, duration_s: f64) -> Vec3 {
+        if duration_s > 0.0 {
+            self.look_at_delta_m * (self.ease[1] / duration_s)
+        } else {
+            Vec3::zeros()
+        }
+    }
+
     /// The sample at this instant of a move that lasts `duration_s` (> 0; a move of zero
     /// duration is at rest).
     pub fn at_duration(&self, duration_s: f64) -> TrajectorySample {
@@ -103,23 +112,8 @@ impl MoveGeometry {
         let velocity = s1 * du;
         let acceleration = s2 * (du * du) + s1 * ddu;
         let jerk = s3 * du.powi(3) + s2 * (3.0 * du * ddu) + s1 * dddu;
-        let look_at_rate = self.look_at_delta_m * du;
-        let view = self.look_at_m - p;
-        let view_rate = look_at_rate - velocity;
-        let horizontal_sq = view.x * view.x + view.y * view.y;
-        let horizontal = horizontal_sq.sqrt();
-        let yaw_rate = if horizontal_sq > 0.0 {
-            (view.x * view_rate.y - view.y * view_rate.x) / horizontal_sq
-        } else {
-            0.0
-        };
-        let norm_sq = horizontal_sq + view.z * view.z;
-        let gimbal_rate = if horizontal > 0.0 {
-            let horizontal_rate = (view.x * view_rate.x + view.y * view_rate.y) / horizontal;
-            (horizontal * view_rate.z - view.z * horizontal_rate) / norm_sq
-        } else {
-            0.0
-        };
+        let look_at_rate = self.look_at_rate_m_s(duration_s);
+        let view = ViewAngles::of(&p, &velocity, &self.look_at_m, &look_at_rate);
         TrajectorySample {
             t_s: self.tau * duration_s,
             look_from_m: p,
@@ -127,17 +121,84 @@ impl MoveGeometry {
             acceleration_m_s2: acceleration,
             jerk_m_s3: jerk,
             look_at_m: self.look_at_m,
-            yaw_rad: view.y.atan2(view.x),
-            yaw_rate_rad_s: yaw_rate,
-            gimbal_pitch_rad: view.z.atan2(horizontal),
-            gimbal_rate_rad_s: gimbal_rate,
-            view_pitch_rad: view.z.atan2(horizontal),
+            yaw_rad: view.yaw_rad,
+            yaw_rate_rad_s: view.yaw_rate_rad_s,
+            gimbal_pitch_rad: view.pitch_rad,
+            gimbal_rate_rad_s: view.pitch_rate_rad_s,
+            view_pitch_rad: view.pitch_rad,
             fov_rad: self.fov_rad,
         }
     }
 }
 
+/// The view direction's heading (counter-clockwise from east) and world pitch, and their rates,
+/// of a camera at `look_from_m` moving at `velocity_m_s` that looks at `look_at_m` moving at
+/// `look_at_rate_m_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewAngles {
+    pub yaw_rad: f64,
+    pub yaw_rate_rad_s: f64,
+    pub pitch_rad: f64,
+    pub pitch_rate_rad_s: f64,
+}
+
+impl ViewAngles {
+    pub fn of(
+        look_from_m: &Vec3,
+        velocity_m_s: &Vec3,
+        look_at_m: &Vec3,
+        look_at_rate_m_s: &Vec3,
+    ) -> Self {
+        let view = look_at_m - look_from_m;
+        let view_rate = look_at_rate_m_s - velocity_m_s;
+        let horizontal_sq = view.x * view.x + view.y * view.y;
+        let horizontal = horizontal_sq.sqrt();
+        let yaw_rate_rad_s = if horizontal_sq > 0.0 {
+            (view.x * view_rate.y - view.y * view_rate.x) / horizontal_sq
+        } else {
+            0.0
+        };
+        let norm_sq = horizontal_sq + view.z * view.z;
+        let pitch_rate_rad_s = if horizontal > 0.0 {
+            let horizontal_rate = (view.x * view_rate.x + view.y * view_rate.y) / horizontal;
+            (horizontal * view_rate.z - view.z * horizontal_rate) / norm_sq
+        } else {
+            0.0
+        };
+        Self {
+            yaw_rad: view.y.atan2(view.x),
+            yaw_rate_rad_s,
+            pitch_rad: view.z.atan2(horizontal),
+            pitch_rate_rad_s,
+        }
+    }
+}
+
 impl TrajectorySample {
+    /// A camera at rest at `pose` (at `t = 0`), looking along it.
+    pub fn at_rest(pose: &CameraPose) -> Self {
+        let view = ViewAngles::of(
+            &pose.look_from_m,
+            &Vec3::zeros(),
+            &pose.look_at_m,
+            &Vec3::zeros(),
+        );
+        Self {
+            t_s: 0.0,
+            look_from_m: pose.look_from_m,
+            velocity_m_s: Vec3::zeros(),
+            acceleration_m_s2: Vec3::zeros(),
+            jerk_m_s3: Vec3::zeros(),
+            look_at_m: pose.look_at_m,
+            yaw_rad: view.yaw_rad,
+            yaw_rate_rad_s: 0.0,
+            gimbal_pitch_rad: view.pitch_rad,
+            gimbal_rate_rad_s: 0.0,
+            view_pitch_rad: view.pitch_rad,
+            fov_rad: pose.fov_rad,
+        }
+    }
+
     /// The camera pose at this sample.
     pub fn pose(&self) -> CameraPose {
         CameraPose {
