@@ -7,6 +7,8 @@ use egui::{Button, CentralPanel, Color32, Frame, Panel, RichText, Ui};
 
 use crate::console::drone_view::{self, DroneView, ViewSource};
 use crate::console::frames::FrameRecorder;
+use crate::console::framing_meter;
+use crate::sim::SceneScript;
 use crate::console::preview::{self, PreviewPlots, Timeline};
 use crate::console::settings::{ConsoleSettings, Endpoints};
 use crate::console::toasts::Toasts;
@@ -60,6 +62,8 @@ pub struct ConsoleApp {
     /// Whether the next previews are repositioning moves, not filmed. Not kept between runs:
     /// every run starts filming.
     reposition: bool,
+    /// The scene script the simulator's subjects play next.
+    script: SceneScript,
 }
 
 /// How often the console redraws to show the director's latest state.
@@ -86,6 +90,7 @@ impl ConsoleApp {
             play_next_preview: false,
             rendering: None,
             reposition: false,
+            script: SceneScript::WalkTogether,
         }
     }
 
@@ -186,6 +191,9 @@ impl ConsoleApp {
         }
         if keys.fly && snapshot.preview.is_some() {
             self.director.fly();
+        }
+        if keys.live {
+            self.director.set_live(!snapshot.live.enabled);
         }
         let style = ui.style().clone();
         Panel::top("status")
@@ -328,6 +336,9 @@ impl ConsoleApp {
             }
             ui.separator();
             ui.label(RichText::new(flight_text(&snapshot.flight)).strong());
+            if let Some(view) = &snapshot.live.view {
+                framing_meter::indicator(ui, view);
+            }
         });
         ui.horizontal_wrapped(|ui| status::vehicle(ui, &self.director));
         ui.horizontal_wrapped(|ui| status::trackers(ui, &self.director));
@@ -373,6 +384,20 @@ impl ConsoleApp {
         } else {
             ui.label("Pick a shot to preview the move.");
         }
+        let mut live = snapshot.live.enabled;
+        let toggle = ui.checkbox(&mut live, "Live shots  (L)").on_hover_text(
+            "on: when a move arrives its shot stays live, the camera keeping the composition as \
+             the subjects move (safely: it backs away from anyone who comes at it, and holds \
+             where it cannot); moves are then planned from the moving camera. Off: a live shot \
+             is locked (its pose held, the safety still on) and moves end at rest",
+        );
+        if toggle.changed() {
+            self.director.set_live(live);
+        }
+        framing_meter::show(ui, &snapshot.live);
+        if self.director.simulates_trackers() {
+            self.script_control(ui);
+        }
         let pace = egui::Slider::new(&mut self.settings.pace_factor, 1.0..=3.0)
             .text("pace (x shortest)")
             .fixed_decimals(2);
@@ -405,6 +430,28 @@ impl ConsoleApp {
         }
         ui.separator();
         self.connection(ui, snapshot);
+    }
+
+    /// The simulator's scene scripts: the subjects walk, jog, circle, come at the camera.
+    fn script_control(&mut self, ui: &mut Ui) {
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_id_salt("scene script")
+                .selected_text(self.script.to_string())
+                .show_ui(ui, |ui| {
+                    for script in SceneScript::ALL {
+                        ui.selectable_value(&mut self.script, script, script.to_string())
+                            .on_hover_text(script.describe());
+                    }
+                });
+            if ui
+                .button("Play")
+                .on_hover_text("the simulated subjects move as the script says, from now on")
+                .clicked()
+            {
+                // A script that cannot play is a warning of the director's.
+                let _ = self.director.play_script(self.script);
+            }
+        });
     }
 
     /// The endpoints: a field configuration and a vehicle connection string (empty: the
@@ -566,7 +613,12 @@ pub fn flight_text(flight: &FlightState) -> String {
             planned,
             tracking_error_m,
         } => format!(
-            "flying {label}: {sent}/{planned}{}",
+            "flying {label}: {}{}",
+            if *planned == 0 {
+                format!("{sent} setpoints")
+            } else {
+                format!("{sent}/{planned}")
+            },
             tracking_error_m.map_or(String::new(), |e| format!(", tracking error {e:.2} m"))
         ),
         FlightState::Holding { confirmed_ms: None } => {

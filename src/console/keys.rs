@@ -1,6 +1,6 @@
 //! The key map. Read at the start of every frame, before any widget, and consumed, so a focused
 //! button or text field never takes them: Space and Esc abort-and-hold (always live), 1-9 preview
-//! the shot with that number, Enter flies the preview.
+//! the shot with that number, Enter flies the preview, L switches live shots on and off.
 
 use egui::{Key, Modifiers};
 
@@ -11,6 +11,8 @@ pub struct KeyActions {
     pub fly: bool,
     /// The shot number pressed (0-based), if any.
     pub shot: Option<usize>,
+    /// Live shots on or off (a live shot: live or locked).
+    pub live: bool,
 }
 
 const SHOT_KEYS: [Key; 9] = [
@@ -39,6 +41,12 @@ pub fn read(ctx: &egui::Context) -> KeyActions {
         let shot = SHOT_KEYS
             .iter()
             .position(|k| i.consume_key(Modifiers::NONE, *k));
-        KeyActions { abort, fly, shot }
+        let live = i.consume_key(Modifiers::NONE, Key::L);
+        KeyActions {
+            abort,
+            fly,
+            shot,
+            live,
+        }
     })
 }

@@ -8,6 +8,8 @@
 //! - `map`: the top-down map (subjects, safety spheres, line of action, the drone, the previewed
 //!   and flown paths);
 //! - `preview`: the previewed move's timeline (scrub, play, pause) and its plots;
+//! - `framing_meter`: the live-shot indicator and the framing error (DESIGN section 10) now
+//!   and over the last seconds, for live shots and moves alike;
 //! - `status`: the vehicle and tracker status lines;
 //! - `view3d`: the 3D viewport from the drone camera (wgpu), with its overlay; `drone_view`:
 //!   which camera it looks through (the preview's, the vehicle's, or on the ground the vehicle's
@@ -18,6 +20,7 @@
 pub mod app;
 pub mod drone_view;
 pub mod frames;
+pub mod framing_meter;
 pub mod keys;
 pub mod map;
 pub mod preview;

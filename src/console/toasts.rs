@@ -89,6 +89,7 @@ mod tests {
             log: Vec::new(),
             warnings: warnings.iter().map(|(n, w)| (*n, w.to_string())).collect(),
             warnings_seen: warnings.last().map_or(0, |w| w.0),
+            live: Default::default(),
         }
     }
 

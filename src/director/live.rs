@@ -2,17 +2,23 @@
 //! by the trackers (or the scene's standing subjects where there are none), measuring the
 //! framing error of DESIGN section 10 from what the vehicle reports against the subjects'
 //! tracked positions, and publishing what it does for the console and `fly`.
+//!
+//! The same source plays moves: a [`Handoff`] (a move planned from one of its own setpoints,
+//! `core::handover`) queued while it streams takes over at the next tick, exactly from where
+//! that setpoint was, and when the move ends its shot is kept live from the move's last
+//! setpoint, with no gap in the stream.
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
-use crate::core::framing::{FramingSummary, ReportedCamera, framing_error};
+use crate::core::framing::{FramingSummary, FramingTarget, ReportedCamera, framing_error};
 use crate::core::geometry::Vec3;
 use crate::core::live::{LiveController, LiveMode, LiveStatus, LiveTick, SubjectTrack};
 use crate::core::model::Scene;
-use crate::core::shots::ShotLibrary;
+use crate::core::shots::{ShotLibrary, ShotRequest};
 use crate::core::timing::{TimedTrajectory, Timing, TrajectorySample};
 use crate::link::setpoint::WorldFrame;
+use crate::director::subjects;
 use crate::link::{Session, SetpointSource};
 use crate::tracking::TrackingHub;
 
@@ -21,10 +27,39 @@ const HORIZON_S: f64 = 1.0;
 /// Framing errors kept for the console's plot and the summary (at 25 Hz, ten minutes).
 const ERRORS_KEPT: usize = 15_000;
 
+/// A move for a live source to play from one of its setpoints, its shot then kept live.
+#[derive(Clone, Debug)]
+pub struct Handoff {
+    /// The tick whose setpoint the move's first sample is (0 for a stream that opens with it).
+    pub from_tick: usize,
+    pub trajectory: TimedTrajectory,
+    /// The shot it flies to, kept live when it arrives.
+    pub request: ShotRequest,
+    pub label: String,
+    /// The shot's target on the frame, for the framing error while it flies.
+    pub framing: FramingTarget,
+}
+
+/// What a live source is doing.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LivePhase {
+    /// Flying a move to the shot `label`; it ends at `end_m` (at its last tick).
+    Moving {
+        label: String,
+        end_m: Vec3,
+        last_tick: usize,
+    },
+    /// Keeping the shot live (or locked).
+    Live { label: String, mode: LiveMode },
+}
+
 /// What a live shot has done so far, shared with whoever shows it.
 #[derive(Clone, Debug, Default)]
 pub struct LiveProgress {
     pub ticks: usize,
+    /// The latest tick and the setpoint it sent: where a move is planned from.
+    pub cursor: Option<(usize, TrajectorySample)>,
+    pub phase: Option<LivePhase>,
     /// The latest tick's status.
     pub status: Option<LiveStatus>,
     /// Each tick's framing error (frame widths), oldest first, with its time from the start.
@@ -67,6 +102,11 @@ pub struct LiveSource {
     mode: Arc<Mutex<LiveMode>>,
     progress: Arc<Mutex<LiveProgress>>,
     started: Option<Instant>,
+    /// A move queued to take over.
+    pending: Arc<Mutex<Option<Handoff>>>,
+    /// The move being played, if any.
+    playing: Option<Handoff>,
+    label: String,
 }
 
 impl LiveSource {
@@ -81,12 +121,7 @@ impl LiveSource {
         rate_hz: f64,
         hold_s: Option<f64>,
     ) -> Self {
-        let tracks = scene.subjects.each_ref().map(|s| SubjectTrack {
-            position_m: s.position_m,
-            velocity_m_s: Vec3::zeros(),
-            gaze: Some(s.gaze),
-            sigma_m: 0.0,
-        });
+        let tracks = subjects::standing_tracks(&scene);
         Self {
             controller,
             scene,
@@ -115,7 +150,22 @@ impl LiveSource {
                 ..LiveProgress::default()
             })),
             started: None,
+            pending: Arc::new(Mutex::new(None)),
+            playing: None,
+            label: String::new(),
         }
+    }
+
+    /// Open with `handoff` (its `from_tick` 0): the move is played first, then its shot kept
+    /// live.
+    pub fn opening_with(self, handoff: Handoff) -> Self {
+        *self.pending.lock().unwrap_or_else(PoisonError::into_inner) = Some(handoff);
+        self
+    }
+
+    /// Where moves are queued to take over, from any thread while the source streams.
+    pub fn handoffs(&self) -> Arc<Mutex<Option<Handoff>>> {
+        self.pending.clone()
     }
 
     /// What the shot does, for whoever shows it.
@@ -128,43 +178,77 @@ impl LiveSource {
         self.mode.clone()
     }
 
-    /// The subjects now: each tracked one carried to now by its velocity (a stale one keeps
-    /// its last track: the stream's tracker guard stops the shot).
+    /// The subjects now: each tracked one carried to now by its velocity.
     fn update_tracks(&mut self) {
-        let Subjects::Tracked(hub) = &self.subjects else {
-            return;
-        };
-        let now = Instant::now();
-        for snapshot in hub.snapshots() {
-            let Some(i) = self.scene.subject_index(&snapshot.name) else {
-                continue;
-            };
-            if let (Some(state), Some(age_s)) = (&snapshot.state, snapshot.age_s(now)) {
-                self.tracks[i] = SubjectTrack {
-                    position_m: state.position_m + state.velocity_m_s * age_s,
-                    velocity_m_s: state.velocity_m_s,
-                    gaze: state.gaze.or(self.tracks[i].gaze),
-                    sigma_m: state.sigma_m,
-                };
-            }
+        if let Subjects::Tracked(hub) = &self.subjects {
+            self.tracks = subjects::tracks_now(&self.scene, hub, &self.tracks);
         }
     }
 
     /// The framing error now: the vehicle's reported pose against the tracked framed point.
-    fn framing_now(&self, tick: &LiveTick, primary: Option<usize>) -> Option<f64> {
-        let state = self.session.state();
-        let (position_m, _, _) = self.world.vehicle_m(&state)?;
-        let yaw_ned = state.attitude.as_ref()?.value.yaw_rad;
-        let camera = ReportedCamera {
-            position_m,
-            yaw_rad: std::f64::consts::FRAC_PI_2 - yaw_ned,
-            gimbal_pitch_rad: state.gimbal_pitch_rad.as_ref()?.value,
-        };
+    fn framing_now(&self, target: &FramingTarget, primary: Option<usize>) -> Option<f64> {
         let framed = match primary {
             Some(p) => self.tracks[p].position_m,
             None => 0.5 * (self.tracks[0].position_m + self.tracks[1].position_m),
         };
-        Some(framing_error(&camera, &tick.framing, &framed))
+        reported_framing(&self.session, &self.world, target, &framed)
+    }
+
+    /// The next setpoint of the move being played (taking a queued one over first), or `None`
+    /// where no move plays or it has ended (its shot then kept live from its last setpoint).
+    fn move_sample(&mut self, k: usize) -> Option<usize> {
+        let queued = self
+            .pending
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take_if(|h| h.from_tick <= k);
+        if let Some(h) = queued {
+            self.label = h.label.clone();
+            self.playing = Some(h);
+        }
+        let h = self.playing.as_ref()?;
+        let index = k - h.from_tick;
+        if index < h.trajectory.samples.len() {
+            return Some(index);
+        }
+        let h = self.playing.take().expect("checked");
+        let last = h.trajectory.samples.last().copied();
+        if let Some(last) = last {
+            self.controller.retarget(h.request, &last);
+        }
+        None
+    }
+
+    /// Publish one tick: its setpoint, framing error and status.
+    fn publish(
+        &mut self,
+        k: usize,
+        sample: &TrajectorySample,
+        error: Option<f64>,
+        phase: LivePhase,
+        status: Option<&LiveTick>,
+    ) -> bool {
+        let started = *self.started.get_or_insert_with(Instant::now);
+        let mut progress = self.progress.lock().unwrap_or_else(PoisonError::into_inner);
+        progress.ticks += 1;
+        progress.cursor = Some((k, *sample));
+        progress.phase = Some(phase);
+        if let Some(e) = error {
+            if progress.errors.len() >= ERRORS_KEPT {
+                progress.errors.remove(0);
+            }
+            progress.errors.push((started.elapsed().as_secs_f64(), e));
+        }
+        if let Some(tick) = status {
+            progress.min_stop_clearance_m =
+                progress.min_stop_clearance_m.min(tick.stop_clearance_m);
+            progress.status = Some(tick.status.clone());
+            if let LiveStatus::Hold(why) = &tick.status {
+                progress.held = Some(why.clone());
+                return false;
+            }
+        }
+        true
     }
 
     /// The guards' view ahead: the setpoint carried on at its velocity.
@@ -190,12 +274,28 @@ impl SetpointSource for LiveSource {
         if self.ticks.is_some_and(|n| k >= n) {
             return None;
         }
-        let started = *self.started.get_or_insert_with(Instant::now);
+        self.update_tracks();
+        if let Some(index) = self.move_sample(k) {
+            let h = self.playing.as_ref().expect("a move plays");
+            let sample = h.trajectory.samples[index];
+            let (framing, label) = (h.framing, h.label.clone());
+            let last_tick = h.from_tick + h.trajectory.samples.len() - 1;
+            let end_m = h.trajectory.samples[h.trajectory.samples.len() - 1].look_from_m;
+            let primary = h.request.primary;
+            let error = self.framing_now(&framing, primary);
+            let phase = LivePhase::Moving {
+                label,
+                end_m,
+                last_tick,
+            };
+            self.publish(k, &sample, error, phase, None);
+            let h = self.playing.as_ref().expect("a move plays");
+            return Some((&h.trajectory, index));
+        }
         let mode = *self.mode.lock().unwrap_or_else(PoisonError::into_inner);
         if mode != self.controller.mode() {
             self.controller.set_mode(mode);
         }
-        self.update_tracks();
         let vehicle = self
             .world
             .vehicle_m(&self.session.state())
@@ -208,23 +308,13 @@ impl SetpointSource for LiveSource {
             1.0 / self.rate_hz,
         );
         let primary = self.controller.framed_subject(&self.library);
-        let error = self.framing_now(&tick, primary);
-        {
-            let mut progress = self.progress.lock().unwrap_or_else(PoisonError::into_inner);
-            progress.ticks += 1;
-            progress.min_stop_clearance_m =
-                progress.min_stop_clearance_m.min(tick.stop_clearance_m);
-            if let Some(e) = error {
-                if progress.errors.len() >= ERRORS_KEPT {
-                    progress.errors.remove(0);
-                }
-                progress.errors.push((started.elapsed().as_secs_f64(), e));
-            }
-            progress.status = Some(tick.status.clone());
-            if let LiveStatus::Hold(why) = &tick.status {
-                progress.held = Some(why.clone());
-                return None;
-            }
+        let error = self.framing_now(&tick.framing, primary);
+        let phase = LivePhase::Live {
+            label: self.label.clone(),
+            mode,
+        };
+        if !self.publish(k, &tick.sample, error, phase, Some(&tick)) {
+            return None;
         }
         self.set_horizon(&tick.sample);
         Some((&self.horizon, 0))
@@ -237,4 +327,23 @@ impl SetpointSource for LiveSource {
     fn rate_hz(&self) -> f64 {
         self.rate_hz
     }
+}
+
+/// The framing error of `framed_m` against `target` from where the vehicle reports itself
+/// (its position, yaw and gimbal pitch, DESIGN section 10), if it has reported them.
+pub fn reported_framing(
+    session: &Session,
+    world: &WorldFrame,
+    target: &FramingTarget,
+    framed_m: &Vec3,
+) -> Option<f64> {
+    let state = session.state();
+    let (position_m, _, _) = world.vehicle_m(&state)?;
+    let yaw_ned = state.attitude.as_ref()?.value.yaw_rad;
+    let camera = ReportedCamera {
+        position_m,
+        yaw_rad: std::f64::consts::FRAC_PI_2 - yaw_ned,
+        gimbal_pitch_rad: state.gimbal_pitch_rad.as_ref()?.value,
+    };
+    Some(framing_error(&camera, target, framed_m))
 }

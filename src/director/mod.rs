@@ -18,7 +18,9 @@ pub mod subjects;
 mod worker;
 
 pub use service::Director;
-pub use snapshot::{DirectorConfig, FlightState, Preview, ShotOption, Snapshot};
+pub use snapshot::{
+    DirectorConfig, FlightState, LiveSnapshot, LiveView, Preview, ShotOption, Snapshot,
+};
 
 use std::path::PathBuf;
 

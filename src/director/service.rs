@@ -53,6 +53,9 @@ pub(crate) enum Command {
     SetPace(f64),
     /// Whether the next previews are filmed or repositioning moves.
     SetMovePace(MovePace),
+    /// Keep each move's shot live when it arrives (and switch a live shot between live and
+    /// locked).
+    SetLive(bool),
 }
 
 /// What the worker and the abort path share.
@@ -203,6 +206,7 @@ impl Director {
             log: Vec::new(),
             warnings: Vec::new(),
             warnings_seen: 0,
+            live: Default::default(),
         };
         let shared = Arc::new(Shared {
             session,
@@ -277,6 +281,42 @@ impl Director {
     /// (the vehicle's and gimbal's own limits only; safety unchanged).
     pub fn set_move_pace(&self, pace: MovePace) {
         let _ = self.commands.send(Command::SetMovePace(pace));
+    }
+
+    /// Live shots on: each move's shot is kept live when it arrives, a live shot follows its
+    /// subjects; off: a live shot is locked (holds its pose, the safety still on) and the next
+    /// moves end at rest, as the paper's.
+    pub fn set_live(&self, live: bool) {
+        let _ = self.commands.send(Command::SetLive(live));
+    }
+
+    /// Whether the subjects' trackers are the built-in simulator's (scene scripts can play).
+    pub fn simulates_trackers(&self) -> bool {
+        self._field.as_ref().is_some_and(|f| f._field.is_some())
+    }
+
+    /// Play `script` on the built-in simulated field's trackers from now on (the subjects start
+    /// walking from where they stand, laid out around the vehicle's camera); an error (also
+    /// warned) where the trackers are real or the vehicle's position is unknown.
+    pub fn play_script(&self, script: crate::sim::SceneScript) -> Result<(), String> {
+        self.try_play_script(script).inspect_err(|e| self.shared.warn(format!("simulator: {e}")))
+    }
+
+    fn try_play_script(&self, script: crate::sim::SceneScript) -> Result<(), String> {
+        let Some(field) = self._field.as_ref().and_then(|f| f._field.as_ref()) else {
+            return Err("scene scripts play on the built-in simulated trackers only".into());
+        };
+        let snapshot = self.snapshot();
+        let camera_m = snapshot
+            .camera
+            .map(|c| c.look_from_m)
+            .ok_or("the vehicle's position is unknown: no camera to lay the script out around")?;
+        let motions = script.motions(&snapshot.scene, camera_m);
+        for (emitter, motion) in field.trackers.iter().zip(motions) {
+            emitter.control().play(motion);
+        }
+        self.shared.log(format!("simulator: {script} ({})", script.describe()));
+        Ok(())
     }
 
     pub fn land(&self) {

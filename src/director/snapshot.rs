@@ -4,11 +4,13 @@
 use std::sync::Arc;
 
 use crate::core::flight::{MovePace, VehicleProfile};
+use crate::core::framing::FramingTarget;
+use crate::core::live::LiveMode;
 use crate::core::geometry::Side;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::Plan;
 use crate::core::projection::ScreenPoint;
-use crate::core::shots::{ShotLibrary, ShotType};
+use crate::core::shots::{ShotLibrary, ShotRequest, ShotType};
 
 /// What the console starts with.
 #[derive(Clone, Debug)]
@@ -31,6 +33,9 @@ pub struct ShotOption {
     /// Where the shot puts its framed point (the primary's eyes, or the mean of both) on its
     /// frame.
     pub target: Option<ScreenPoint>,
+    /// The composition's target for the framed point, what the framing error is measured
+    /// against (DESIGN section 10).
+    pub framing: Option<FramingTarget>,
 }
 
 /// A planned transition, shown before anything flies.
@@ -45,6 +50,38 @@ pub struct Preview {
     pub side: Side,
     /// How it was timed: as a filmed move, or as repositioning (the vehicle's limits only).
     pub pace: MovePace,
+    /// The shot it flies to (kept live on arrival where live shots are on).
+    pub request: ShotRequest,
+    pub framing: FramingTarget,
+    /// Planned from the camera's motion (a live shot's setpoint), not from rest.
+    pub from_motion: bool,
+}
+
+/// A live shot as the console shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LiveView {
+    /// The shot flown to or kept.
+    pub label: String,
+    /// Still flying the move to it.
+    pub moving: bool,
+    pub mode: LiveMode,
+    /// What the live shot says now (following, yielding, backing away, warning, hold).
+    pub status: Option<String>,
+    /// The status is a warning (a subject comes at the camera faster than it can back away).
+    pub warning: bool,
+    /// How often the move was planned again while it flew (the prediction changed).
+    pub replans: usize,
+}
+
+/// Live shots and the framing error, for the console.
+#[derive(Clone, Debug, Default)]
+pub struct LiveSnapshot {
+    /// Whether a move's shot is kept live when it arrives.
+    pub enabled: bool,
+    pub view: Option<LiveView>,
+    /// The framing error (DESIGN section 10) of the shot flown to or kept, over the last
+    /// seconds: (seconds since the stream started, frame widths).
+    pub framing: Vec<(f64, f64)>,
 }
 
 /// Where the flight is.
@@ -90,4 +127,5 @@ pub struct Snapshot {
     pub warnings: Vec<(u64, String)>,
     /// How many warnings there have been.
     pub warnings_seen: u64,
+    pub live: LiveSnapshot,
 }

@@ -5,6 +5,8 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use crate::core::geometry::Vec3;
+use crate::core::live::SubjectTrack;
 use crate::core::model::Scene;
 use crate::tracking::{TrackingHub, tracked_subject};
 
@@ -81,4 +83,40 @@ pub fn planning_scene(
         s.d_min_m += margin_m;
     }
     Ok(planning)
+}
+
+/// Each subject of `scene` as its tracker in `hub` says now (carried to now by its velocity),
+/// or as in `previous` where it has no fresh state (a stale one keeps its last track: the
+/// stream's tracker guard stops the flight).
+pub fn tracks_now(
+    scene: &Scene,
+    hub: &TrackingHub,
+    previous: &[SubjectTrack; 2],
+) -> [SubjectTrack; 2] {
+    let mut tracks = *previous;
+    let now = Instant::now();
+    for snapshot in hub.snapshots() {
+        let Some(i) = scene.subject_index(&snapshot.name) else {
+            continue;
+        };
+        if let (Some(state), Some(age_s)) = (&snapshot.state, snapshot.age_s(now)) {
+            tracks[i] = SubjectTrack {
+                position_m: state.position_m + state.velocity_m_s * age_s,
+                velocity_m_s: state.velocity_m_s,
+                gaze: state.gaze.or(tracks[i].gaze),
+                sigma_m: state.sigma_m,
+            };
+        }
+    }
+    tracks
+}
+
+/// The scene's subjects standing where it puts them, as tracks.
+pub fn standing_tracks(scene: &Scene) -> [SubjectTrack; 2] {
+    scene.subjects.each_ref().map(|s| SubjectTrack {
+        position_m: s.position_m,
+        velocity_m_s: Vec3::zeros(),
+        gaze: Some(s.gaze),
+        sigma_m: 0.0,
+    })
 }

@@ -228,6 +228,14 @@ impl LiveController {
         }
     }
 
+    /// Keep `request` live instead, from the setpoint `start` (the last of the move that
+    /// reached it), with the same profile, parameters, margin and mode.
+    pub fn retarget(&mut self, request: ShotRequest, start: &TrajectorySample) {
+        let mode = self.mode;
+        *self = Self::new(request, start, &self.profile, self.params, self.margin_m);
+        self.set_mode(mode);
+    }
+
     pub fn mode(&self) -> LiveMode {
         self.mode
     }
@@ -519,6 +527,13 @@ impl LiveController {
                     g.velocity_m_s = Vec3::zeros();
                 }
             }
+        }
+        if self.mode == LiveMode::Locked && self.locked.is_none() {
+            // Locked before any pose was composed: held at the first one.
+            self.locked = self.goal.map(|g| Goal {
+                velocity_m_s: Vec3::zeros(),
+                ..g
+            });
         }
         let followed = match self.mode {
             LiveMode::Live => self.goal,

@@ -224,6 +224,16 @@ impl SimPiksi {
         Ok(self.trajectory.start_path(t_s.max(self.now_s)))
     }
 
+    /// Move as `motion` from now on (a path starts at once): the console's simulator playing
+    /// a scene script.
+    pub fn play(&mut self, motion: Motion) {
+        self.trajectory = Trajectory::new(motion.clone());
+        self.config.motion = motion;
+        if matches!(self.config.motion.script, MotionScript::Path(_)) {
+            self.trajectory.start_path(self.now_s);
+        }
+    }
+
     /// When the path was started, if it has been.
     pub fn path_started_s(&self) -> Option<f64> {
         self.trajectory.path_started_s()

@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 use super::SimError;
 use super::generator::{FixRequest, SimPiksi};
 use super::link::{Link, LinkImpairment};
-use super::motion::MotionTarget;
+use super::motion::{Motion, MotionTarget};
 use super::truth::Truth;
 
 /// The longest the thread sleeps before looking at the stop flag again.
@@ -92,6 +92,11 @@ impl PiksiControl {
         let mut shared = self.lock();
         let now_s = shared.sim.now_s();
         shared.sim.start_path(now_s)
+    }
+
+    /// Move as `motion` from now on (a path starts at once).
+    pub fn play(&self, motion: Motion) {
+        self.lock().sim.play(motion);
     }
 
     /// When the path was started (simulation time), if it has been.

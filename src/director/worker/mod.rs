@@ -1,6 +1,9 @@
 //! The director's worker thread: connects, composes the shots from the tracked subjects twice a
 //! second, plans previews, streams them with their guards and watches the stream, runs the
 //! explicit actions; and [`hold`], the BRAKE-until-confirmed both it and the abort path use.
+//! Live shots (`live`): moves flown as live sources, planned from the moving camera.
+
+mod live;
 
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
@@ -14,6 +17,7 @@ use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::plan_move;
 use crate::core::shots::library::Frame;
 use crate::core::shots::{ShotRequest, ShotType, compose, session_side};
+use crate::director::live::reported_framing;
 use crate::core::transition::solver::BlendWorkspace;
 use crate::director::service::{
     BRAKE_TIMEOUT, Command, PREVIEW_START_TOLERANCE_M, PREVIEW_TAKEOFF_HEIGHT_M, RECOMPOSE_EVERY,
@@ -36,6 +40,13 @@ pub(crate) struct Worker {
     streaming: Option<String>,
     /// How the next previews are timed: as filmed moves, or as repositioning.
     move_pace: MovePace,
+    /// Whether each move's shot is kept live when it arrives.
+    live_enabled: bool,
+    /// The live source streaming, if the stream is one.
+    live: Option<live::LiveStream>,
+    /// The framing error of a plain move flying: (seconds since it started, frame widths).
+    framing: Vec<(f64, f64)>,
+    streamed_at: Option<Instant>,
 }
 
 impl Worker {
@@ -54,6 +65,10 @@ impl Worker {
             stream: None,
             streaming: None,
             move_pace: MovePace::Filmed,
+            live_enabled: false,
+            live: None,
+            framing: Vec::new(),
+            streamed_at: None,
         }
     }
 
@@ -67,6 +82,7 @@ impl Worker {
             if Instant::now() >= next_compose {
                 next_compose = Instant::now() + RECOMPOSE_EVERY;
                 self.recompose();
+                self.refresh_live_preview();
             }
             self.watch_stream();
             match inbox.recv_timeout(Duration::from_millis(20)) {
@@ -179,6 +195,7 @@ impl Worker {
                 primary,
                 pose: Err(why.to_string()),
                 target: None,
+                framing: None,
             })
             .collect()
     }
@@ -202,6 +219,10 @@ impl Worker {
                     shot,
                     primary,
                     target: composed.as_ref().ok().map(|s| s.framed_screen),
+                    framing: composed
+                        .as_ref()
+                        .ok()
+                        .map(|s| s.framing_target(&planning.camera)),
                     pose: composed.map(|s| s.pose),
                 }
             })
@@ -235,6 +256,7 @@ impl Worker {
             Command::Land => self.act("landing", |s| s.land().map(|_| ())),
             Command::SetPace(pace) => self.config.profile.pace_factor = pace,
             Command::SetMovePace(pace) => self.move_pace = pace,
+            Command::SetLive(live) => self.set_live(live),
             Command::ReturnToLaunch => {
                 self.act("return to launch", |s| s.return_to_launch().map(|_| ()))
             }
@@ -266,7 +288,7 @@ impl Worker {
     }
 
     fn plan_preview(&mut self, index: usize) {
-        if self.busy() {
+        if self.busy() && !self.streaming_live() {
             self.shared.log("preview: not while a transition streams");
             return;
         }
@@ -276,14 +298,23 @@ impl Worker {
             return;
         };
         let label = option.label.clone();
+        let live = self.streaming_live();
+        if !live {
+            self.shared.update(|s| {
+                s.flight = FlightState::Planning {
+                    label: label.clone(),
+                }
+            });
+        }
+        let result = if live {
+            self.preview_from_live(&option)
+        } else {
+            self.plan_to(&option)
+        };
         self.shared.update(|s| {
-            s.flight = FlightState::Planning {
-                label: label.clone(),
+            if !live {
+                s.flight = FlightState::Idle;
             }
-        });
-        let result = self.plan_to(&option);
-        self.shared.update(|s| {
-            s.flight = FlightState::Idle;
             match &result {
                 Ok(preview) => s.preview = Some(Arc::new(preview.clone())),
                 Err(_) => s.preview = None,
@@ -304,8 +335,29 @@ impl Worker {
         }
     }
 
+    /// The request of `option` on the session's side.
+    fn request_of(option: &ShotOption, side: Side) -> ShotRequest {
+        ShotRequest {
+            shot: option.shot,
+            primary: option.primary,
+            side: Some(side),
+        }
+    }
+
+    fn preview_from_live(&mut self, option: &ShotOption) -> Result<Preview, String> {
+        let side = self
+            .shared
+            .snapshot
+            .load()
+            .side
+            .ok_or("the subjects give no line of action")?;
+        self.plan_from_live(option, Self::request_of(option, side))
+            .map(|(p, _)| p)
+    }
+
     fn plan_to(&mut self, option: &ShotOption) -> Result<Preview, String> {
         let to = option.pose.clone()?;
+        let framing = option.framing.ok_or("the shot has no composition")?;
         let planning =
             subjects::planning_scene(&self.config.scene, Some(&self.shared.hub), FLIGHT_MARGIN_M)?;
         let side = session_side(&planning).map_err(|e| e.to_string())?;
@@ -347,17 +399,28 @@ impl Worker {
             planning_scene: planning,
             side,
             pace: self.move_pace,
+            request: Self::request_of(option, side),
+            framing,
+            from_motion: false,
         })
     }
 
     fn fly(&mut self) {
-        if self.busy() {
-            return;
-        }
         let Some(preview) = self.shared.snapshot.load().preview.clone() else {
             self.shared.log("fly: pick a shot to preview first");
             return;
         };
+        if self.streaming_live() {
+            if preview.from_motion {
+                self.fly_from_live(&preview);
+            } else {
+                self.shared.log("fly: preview again (the camera moves)");
+            }
+            return;
+        }
+        if self.busy() {
+            return;
+        }
         let (Some(world), Some(camera)) = (self.world(), self.camera()) else {
             self.shared.log("fly: the vehicle's position is unknown");
             return;
@@ -399,13 +462,21 @@ impl Worker {
             &self.config.profile,
             Some((&self.shared.hub, self.roles.as_slice())),
         );
-        match Stream::start(
-            session.clone(),
-            preview.plan.trajectory.clone(),
-            StreamSettings { world, gimbal },
-            Some(guard),
-        ) {
+        let started = if self.live_enabled {
+            self.start_live(&preview, world, gimbal)
+        } else {
+            Stream::start(
+                session.clone(),
+                preview.plan.trajectory.clone(),
+                StreamSettings { world, gimbal },
+                Some(guard),
+            )
+            .map_err(|e| e.to_string())
+        };
+        match started {
             Ok(stream) => {
+                self.framing.clear();
+                self.streamed_at = Some(Instant::now());
                 *self.shared.stream_abort() = Some(stream.abort_handle());
                 self.streaming = Some(preview.label.clone());
                 self.stream = Some(stream);
@@ -424,7 +495,16 @@ impl Worker {
         };
         let label = self.streaming.clone().unwrap_or_default();
         let camera = self.camera();
-        if !stream.is_finished() {
+        let finished = stream.is_finished();
+        if self.live.is_some() {
+            self.watch_live();
+        } else if !finished {
+            self.watch_framing();
+        }
+        let Some(stream) = &self.stream else {
+            return;
+        };
+        if !finished {
             let p = stream.progress();
             self.shared.update(|s| {
                 if !matches!(s.flight, FlightState::Holding { .. }) {
@@ -442,6 +522,7 @@ impl Worker {
             return;
         }
         let report = self.stream.take().expect("checked").join();
+        self.end_live();
         self.streaming = None;
         *self.shared.stream_abort() = None;
         self.shared.log(format!(
@@ -471,6 +552,36 @@ impl Worker {
             }),
             _ => {}
         }
+    }
+}
+
+impl Worker {
+    /// The framing error of the plain move flying, against its shot's target.
+    fn watch_framing(&mut self) {
+        let (Some(preview), Some(world), Some(at)) = (
+            self.shared.snapshot.load().preview.clone(),
+            self.world(),
+            self.streamed_at,
+        ) else {
+            return;
+        };
+        let tracks = subjects::tracks_now(
+            &self.config.scene,
+            &self.shared.hub,
+            &subjects::standing_tracks(&self.config.scene),
+        );
+        let framed_m = match preview.request.primary {
+            Some(p) => tracks[p].position_m,
+            None => 0.5 * (tracks[0].position_m + tracks[1].position_m),
+        };
+        let Some(e) = reported_framing(&self.shared.session, &world, &preview.framing, &framed_m)
+        else {
+            return;
+        };
+        self.framing.push((at.elapsed().as_secs_f64(), e));
+        self.framing = live::recent(&self.framing);
+        let shown = self.framing.clone();
+        self.shared.update(|s| s.live.framing = shown.clone());
     }
 }
 
