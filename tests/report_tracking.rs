@@ -5,6 +5,8 @@
 
 #[path = "support/binary.rs"]
 mod binary;
+#[path = "support/csv.rs"]
+mod csv;
 #[path = "support/temp_dir.rs"]
 mod temp_dir;
 
@@ -12,6 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use binary::{assert_mentions, bad_input, cinepilot, text};
+use csv::csv_rows;
 use temp_dir::{TempDir, path_str};
 
 const FILES: [&str; 7] = [
@@ -51,29 +54,6 @@ fn short_run(dir: &Path, seed: &str) -> String {
         text(&out.stderr)
     );
     stdout
-}
-
-/// Rows of a CSV as maps from the header's names to the fields.
-fn csv_rows(path: &Path) -> Vec<BTreeMap<String, String>> {
-    let contents = std::fs::read_to_string(path).expect("the CSV reads");
-    let mut lines = contents.lines();
-    let header: Vec<String> = lines
-        .next()
-        .expect("a header")
-        .split(',')
-        .map(str::to_owned)
-        .collect();
-    lines
-        .map(|line| {
-            let fields: Vec<&str> = line.split(',').collect();
-            assert_eq!(fields.len(), header.len(), "{}: {line}", path.display());
-            header
-                .iter()
-                .cloned()
-                .zip(fields.into_iter().map(str::to_owned))
-                .collect()
-        })
-        .collect()
 }
 
 fn number(row: &BTreeMap<String, String>, key: &str) -> f64 {

@@ -9,8 +9,9 @@
 //! Elsewhere each test says on stderr that it did not run. What they check: `cinepilot fly`
 //! through sphere-touching shots in calm air and in wind (tracking, clearance to the true
 //! spheres, the summary), abort-and-hold mid-move by Ctrl-C and through the console's director,
-//! the binary killed mid-move (GUID_TIMEOUT), the gimbal following the commanded pitch, and the
-//! built-in simulated Solo beside the real one on the same move.
+//! the binary killed mid-move (GUID_TIMEOUT), the gimbal following the commanded pitch, the
+//! built-in simulated Solo beside the real one on the same move, and a short live shot with
+//! simulated trackers on a walking pair (`fly --live --script`).
 
 #[path = "support/fly_child.rs"]
 mod fly_child;
@@ -44,6 +45,11 @@ fn fly(sitl: &Sitl, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
 
 /// `fly` against the vehicle at `url`, as [`fly`] does.
 fn fly_vehicle(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
+    Fly::spawn(&fly_args(url, dir, to))
+}
+
+/// [`fly_vehicle`]'s arguments.
+fn fly_args(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Vec<String> {
     let base = [ORIGIN.lat_deg, ORIGIN.lon_deg, ORIGIN.height_m].map(|v| v.to_string());
     let mut args: Vec<String> = [
         "--vehicle",
@@ -65,7 +71,7 @@ fn fly_vehicle(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
         args.push("--to".into());
         args.push((*shot).into());
     }
-    Fly::spawn(&args)
+    args
 }
 
 /// Through shots that stand on the margin sphere, where the vehicle stops a few centimetres
@@ -106,6 +112,34 @@ fn fly_through_sphere_touching_shots_in_wind() {
     let dir = temp_dir::TempDir::new("sitl", "wind");
     let out = fly(&sitl, &dir, &TOUCHING).output();
     check_flown(&out, 0.20, 0.40);
+}
+
+#[test]
+fn a_live_shot_of_a_pair_walking_together_on_the_real_autopilot() {
+    let Some(sitl) = Sitl::start(setup(18)) else {
+        return;
+    };
+    let dir = temp_dir::TempDir::new("sitl", "live");
+    // Simulated trackers on the dancers (their ENU origin at SITL's, --base), who stand 3 s,
+    // turn and walk side by side once the shot is live; the real autopilot flies the shot.
+    let mut args = fly_args(&sitl.url(), &dir, &["apex"]);
+    args.extend(["--live", "--hold", "10", "--script", "walk-together"].map(String::from));
+    let out = Fly::spawn(&args).output();
+    let s = &out.summary;
+    let rms = s["framing_rms"].as_f64().expect("framing_rms");
+    let p95 = s["framing_p95"].as_f64().expect("framing_p95");
+    let clearance = s["min_clearance_m"].as_f64().expect("min_clearance_m");
+    eprintln!(
+        "walk-together live on ArduCopter SITL: framing rms {rms:.4}, p95 {p95:.4}, \
+         clearance {clearance:.2} m; {s}"
+    );
+    assert!(rms.is_finite() && (0.0..=0.05).contains(&rms), "{s}");
+    assert!(p95.is_finite() && (0.0..=0.10).contains(&p95), "{s}");
+    assert!(clearance >= 0.0, "inside a sphere: {s}");
+    let live = out.transitions.last().expect("the live line");
+    assert_eq!(live["live"], "apex", "{live}");
+    assert!(live["stopped"].is_null(), "{live}");
+    assert!(live["sent"].as_u64().is_some_and(|n| n >= 200), "{live}");
 }
 
 /// Once the move to `shot` is under way and the vehicle moves at over 0.5 m/s; its speed.

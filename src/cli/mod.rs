@@ -64,7 +64,8 @@ pub enum Command {
     /// Run simulated field hardware on loopback (a Piksi tracker sending SBP over UDP).
     Sim(SimArgs),
     /// Reproduce the paper's evaluations in simulation (`report tracking`: Table 1 and the
-    /// screen-space error figure) into --out, printing the tables.
+    /// screen-space error figure; `report live`: live shots on scripted motion) into --out,
+    /// printing the tables.
     Report(ReportArgs),
 }
 

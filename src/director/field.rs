@@ -6,6 +6,7 @@ use std::net::{SocketAddr, UdpSocket};
 
 use crate::core::geometry::Vec3;
 use crate::core::model::Scene;
+use crate::sim::piksi::PiksiControl;
 use crate::sim::piksi::{LinkImpairment, Motion, MotionScript, NoiseProfile};
 use crate::sim::solo::{DEFAULT_HOME, SoloPiksiConfig};
 use crate::sim::{PiksiConfig, PiksiEmitter, SimPiksi, SoloConfig, SoloServer};
@@ -15,6 +16,17 @@ use crate::tracking::{GeodeticOrigin, Source, TrackerSettings, TrackerSpec};
 const FIRST_SENDER: u16 = 2001;
 /// The name of the tracker on the simulated Solo: the drone seen through the tracking path.
 pub const DRONE_TRACKER: &str = "Solo (drone)";
+/// The simulated field's seed where none is given (the simulated Solo's default too).
+pub const DEFAULT_SEED: u64 = 1;
+
+/// Subject tracker `sender`'s seed from the field's: the sender id itself for
+/// [`DEFAULT_SEED`], another stream for every other seed.
+fn tracker_seed(seed: u64, sender: u16) -> u64 {
+    u64::from(sender)
+        ^ seed
+            .wrapping_sub(DEFAULT_SEED)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+}
 
 /// The simulated hardware, running until dropped.
 pub struct SimulatedField {
@@ -77,6 +89,40 @@ pub struct SubjectTrackers {
     pub specs: Vec<TrackerSpec>,
 }
 
+/// The subjects' ground truth, readable from any thread while their trackers run.
+#[derive(Clone)]
+pub struct SubjectTruth {
+    controls: Vec<PiksiControl>,
+}
+
+/// Where a simulated subject truly is and looks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrueSubject {
+    /// Head centre at eye level, ENU metres.
+    pub position_m: Vec3,
+    /// Horizontal unit gaze, ENU.
+    pub gaze: Vec3,
+}
+
+impl SubjectTruth {
+    /// Each subject's true head centre and gaze now (each simulator's own clock), in scene
+    /// order.
+    pub fn subjects(&self) -> Vec<TrueSubject> {
+        self.controls
+            .iter()
+            .map(|control| {
+                let truth = control.truth(control.clock_s());
+                // The heading is a compass one (clockwise from north).
+                let (east, north) = truth.heading_rad.sin_cos();
+                TrueSubject {
+                    position_m: truth.head_m,
+                    gaze: Vec3::new(east, north, 0.0),
+                }
+            })
+            .collect()
+    }
+}
+
 impl SubjectTrackers {
     /// Each subject of `scene` swaying where the scene puts it, facing its gaze.
     pub fn swaying(scene: &Scene) -> Vec<Motion> {
@@ -93,11 +139,12 @@ impl SubjectTrackers {
     }
 
     /// A tracker per subject of `scene`, worn as `motions` says (in scene order), its
-    /// positions relative to `origin`.
+    /// positions relative to `origin`, its noise seeded from `seed`.
     pub fn start(
         scene: &Scene,
         motions: &[Motion],
         origin: GeodeticOrigin,
+        seed: u64,
     ) -> std::io::Result<SubjectTrackers> {
         let mut emitters = Vec::new();
         let mut specs = Vec::new();
@@ -109,7 +156,7 @@ impl SubjectTrackers {
                 NoiseProfile::rtk(),
                 motion.clone(),
                 origin,
-                u64::from(sender),
+                tracker_seed(seed, sender),
             );
             let mut settings = TrackerSettings::named(&subject.name);
             settings.sender_id = Some(sender);
@@ -144,14 +191,19 @@ impl SubjectTrackers {
         any
     }
 
+    /// A handle on the subjects' ground truth.
+    pub fn truth(&self) -> SubjectTruth {
+        SubjectTruth {
+            controls: self.emitters.iter().map(PiksiEmitter::control).collect(),
+        }
+    }
+
     /// Each subject's true head centre now (the simulators' clocks), in scene order.
     pub fn true_positions_m(&self) -> Vec<Vec3> {
-        self.emitters
+        self.truth()
+            .subjects()
             .iter()
-            .map(|e| {
-                let control = e.control();
-                control.truth(control.now_s()).head_m
-            })
+            .map(|s| s.position_m)
             .collect()
     }
 }
@@ -172,7 +224,12 @@ impl SimulatedField {
         drone.origin = Some(origin);
         drone.lever_arm_m = onboard.lever_arm_m;
         let vehicle = simulated_vehicle(gcs, vehicle_start, origin, Some(onboard))?;
-        let subjects = SubjectTrackers::start(scene, &SubjectTrackers::swaying(scene), origin)?;
+        let subjects = SubjectTrackers::start(
+            scene,
+            &SubjectTrackers::swaying(scene),
+            origin,
+            DEFAULT_SEED,
+        )?;
         let trackers = subjects.emitters;
         let mut specs = subjects.specs;
         specs.push(TrackerSpec {

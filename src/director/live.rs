@@ -1,7 +1,9 @@
 //! A live shot on the wire: the pure `core::live` controller as a stream's setpoint source, fed
 //! by the trackers (or the scene's standing subjects where there are none), measuring the
 //! framing error of DESIGN section 10 from what the vehicle reports against the subjects'
-//! tracked positions, and publishing what it does for the console and `fly`.
+//! tracked positions, and publishing what it does for the console and `fly`; each tick, as
+//! measured (the controller's step time, the vehicle's reported camera), to an optional
+//! [`LiveObserver`] (`report live`).
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
@@ -43,6 +45,23 @@ impl LiveProgress {
     }
 }
 
+/// One tick as it was measured, for whoever records a live shot.
+#[derive(Clone, Debug)]
+pub struct LiveObservation<'a> {
+    /// Seconds since the live shot started.
+    pub t_s: f64,
+    /// The wall time of the tick's [`LiveController::step`], seconds.
+    pub step_s: f64,
+    pub tick: &'a LiveTick,
+    /// The camera as the vehicle reported it at the tick, where it has.
+    pub camera: Option<ReportedCamera>,
+    /// The framed subject, or `None` for the pair's midpoint.
+    pub framed: Option<usize>,
+}
+
+/// Called with every tick of a live shot, from the stream's thread.
+pub type LiveObserver = Box<dyn FnMut(&LiveObservation) + Send>;
+
 /// Where the subjects come from.
 pub enum Subjects {
     /// The scene's, standing where it puts them.
@@ -67,6 +86,7 @@ pub struct LiveSource {
     mode: Arc<Mutex<LiveMode>>,
     progress: Arc<Mutex<LiveProgress>>,
     started: Option<Instant>,
+    observer: Option<LiveObserver>,
 }
 
 impl LiveSource {
@@ -115,7 +135,13 @@ impl LiveSource {
                 ..LiveProgress::default()
             })),
             started: None,
+            observer: None,
         }
+    }
+
+    /// Have `observer` see every tick as it is measured.
+    pub fn observe(&mut self, observer: LiveObserver) {
+        self.observer = Some(observer);
     }
 
     /// What the shot does, for whoever shows it.
@@ -150,21 +176,25 @@ impl LiveSource {
         }
     }
 
-    /// The framing error now: the vehicle's reported pose against the tracked framed point.
-    fn framing_now(&self, tick: &LiveTick, primary: Option<usize>) -> Option<f64> {
+    /// The camera as the vehicle reports it now: its position, yaw and gimbal pitch.
+    fn reported_camera(&self) -> Option<ReportedCamera> {
         let state = self.session.state();
         let (position_m, _, _) = self.world.vehicle_m(&state)?;
         let yaw_ned = state.attitude.as_ref()?.value.yaw_rad;
-        let camera = ReportedCamera {
+        Some(ReportedCamera {
             position_m,
             yaw_rad: std::f64::consts::FRAC_PI_2 - yaw_ned,
             gimbal_pitch_rad: state.gimbal_pitch_rad.as_ref()?.value,
-        };
+        })
+    }
+
+    /// The framing error seen from `camera` against the tracked framed point.
+    fn framing_of(&self, camera: &ReportedCamera, tick: &LiveTick, primary: Option<usize>) -> f64 {
         let framed = match primary {
             Some(p) => self.tracks[p].position_m,
             None => 0.5 * (self.tracks[0].position_m + self.tracks[1].position_m),
         };
-        Some(framing_error(&camera, &tick.framing, &framed))
+        framing_error(camera, &tick.framing, &framed)
     }
 
     /// The guards' view ahead: the setpoint carried on at its velocity.
@@ -200,6 +230,7 @@ impl SetpointSource for LiveSource {
             .world
             .vehicle_m(&self.session.state())
             .map(|(p, v, _)| (p, v));
+        let stepping = Instant::now();
         let tick = self.controller.step(
             &self.scene,
             &self.tracks,
@@ -207,8 +238,19 @@ impl SetpointSource for LiveSource {
             &self.library,
             1.0 / self.rate_hz,
         );
+        let step_s = stepping.elapsed().as_secs_f64();
         let primary = self.controller.framed_subject(&self.library);
-        let error = self.framing_now(&tick, primary);
+        let camera = self.reported_camera();
+        let error = camera.map(|c| self.framing_of(&c, &tick, primary));
+        if let Some(observer) = &mut self.observer {
+            observer(&LiveObservation {
+                t_s: started.elapsed().as_secs_f64(),
+                step_s,
+                tick: &tick,
+                camera,
+                framed: primary,
+            });
+        }
         {
             let mut progress = self.progress.lock().unwrap_or_else(PoisonError::into_inner);
             progress.ticks += 1;

@@ -2,10 +2,14 @@
 //! plots (PNG).
 //!
 //! Owns: [`tracking`], the tracking evaluation (Table 1 and the world- and screen-space error
-//! figure). Each report drives the product's real paths (the simulated receivers' SBP through
+//! figure); [`live`], the live shots flown on scripted motion (framing, shot size, clearance,
+//! smoothness and planning time per script and shot); [`figure`], what their plots share.
+//! Each report drives the product's real paths (the simulated receivers' SBP through
 //! the framer and the tracker, shots composed by the core) and compares them with the
 //! simulator's ground truth; it never changes them. Uses `sim`, `tracking`, `core`, and
 //! `plotters` for the figures; the `cli` layer only parses arguments, loads the scene and the
 //! shot library, and names the output folder.
 
+pub mod figure;
+pub mod live;
 pub mod tracking;

@@ -19,7 +19,7 @@ use crate::core::model::Scene;
 use crate::core::shots::{ShotLibrary, ShotRequest};
 use crate::core::timing::TrajectorySample;
 use crate::director::FLIGHT_MARGIN_M;
-use crate::director::live::{LiveSource, Subjects};
+use crate::director::live::{LiveObserver, LiveSource, Subjects};
 use crate::director::pose::{clearance_m, current_pose};
 use crate::director::subjects;
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
@@ -46,12 +46,14 @@ pub struct LiveFlight<'a> {
 }
 
 /// Keep `request` live from the setpoint `start` (its move's last) for `hold_s` seconds (or
-/// until Ctrl-C), writing its JSON line to `out` and adding its framing to `tally`.
+/// until Ctrl-C), writing its JSON line to `out` and adding its framing to `tally`; `observer`
+/// (if any) sees every tick.
 pub fn fly_live(
     flight: &LiveFlight,
     request: ShotRequest,
     start: &TrajectorySample,
     hold_s: Option<f64>,
+    observer: Option<LiveObserver>,
     tally: &mut Tally,
     out: &mut impl Write,
 ) -> Result<(), CliError> {
@@ -69,7 +71,7 @@ pub fn fly_live(
         flight.profile.live,
         FLIGHT_MARGIN_M,
     );
-    let source = LiveSource::new(
+    let mut source = LiveSource::new(
         controller,
         flight.scene.clone(),
         flight.library.clone(),
@@ -82,6 +84,9 @@ pub fn fly_live(
         flight.profile.link.setpoint_rate_hz,
         hold_s,
     );
+    if let Some(observer) = observer {
+        source.observe(observer);
+    }
     let progress = source.progress();
     eprintln!(
         "fly: {} is live{}",

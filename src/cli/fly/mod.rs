@@ -12,6 +12,7 @@
 
 mod interrupt;
 mod live;
+mod scripted;
 mod tally;
 
 use crate::director::pose::{clearance_m, current_pose};
@@ -31,7 +32,7 @@ use crate::core::geometry::Vec3;
 use crate::core::plan::plan_move;
 use crate::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
 use crate::core::transition::solver::BlendWorkspace;
-use crate::director::field::SubjectTrackers;
+use crate::director::field::DEFAULT_SEED;
 use crate::files::{default_vehicle_path, load_field_config, load_scene, load_vehicle};
 use crate::link::setpoint::{GimbalCommand, WorldFrame};
 use crate::link::signing::{Signing, load_key};
@@ -43,6 +44,8 @@ use crate::sim::{SceneScript, SoloConfig, SoloServer};
 use crate::tracking::{GeodeticOrigin, TrackingHub};
 use interrupt::Interrupt;
 use live::{LiveFlight, fly_live};
+pub use scripted::{LiveWatch, script_camera_m};
+use scripted::{observer_of, scripted_trackers};
 use tally::Tally;
 
 #[derive(Debug, Args)]
@@ -106,6 +109,9 @@ pub struct FlyArgs {
     /// shot goes live; without --config.
     #[arg(long, value_name = "NAME", conflicts_with = "config")]
     pub script: Option<SceneScript>,
+    /// The seed of the simulated Solo's and the simulated trackers' noise.
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
 }
 
 impl FlyArgs {
@@ -137,6 +143,25 @@ const EKF_ORIGIN_TIMEOUT: Duration = Duration::from_secs(3);
 /// The longest wait for the vehicle to come to rest on a shot before the next move.
 const SETTLE_TIMEOUT: Duration = Duration::from_secs(5);
 pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Result<(), CliError> {
+    fly(args, library, out, None)
+}
+
+/// [`run`], with `watch` seeing every tick of the live segment (`report live`).
+pub fn run_watched(
+    args: &FlyArgs,
+    library: &ShotLibrary,
+    out: &mut impl Write,
+    watch: LiveWatch,
+) -> Result<(), CliError> {
+    fly(args, library, out, Some(watch))
+}
+
+fn fly(
+    args: &FlyArgs,
+    library: &ShotLibrary,
+    out: &mut impl Write,
+    watch: Option<LiveWatch>,
+) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
     let field = args.config.as_deref().map(load_field_config).transpose()?;
     let scripted = match args.script {
@@ -245,6 +270,7 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             let first = first_shot.pose.look_from_m;
             config.start_m = Vec3::new(first.x, first.y, 0.0);
             config.profile = profile.clone();
+            config.seed = args.seed;
             Some(SoloServer::spawn(config).map_err(|e| CliError::BadInput(e.to_string()))?)
         }
     };
@@ -528,53 +554,14 @@ pub fn run(args: &FlyArgs, library: &ShotLibrary, out: &mut impl Write) -> Resul
             gimbal,
             interrupt: &interrupt,
         };
-        fly_live(&flight, request, &end, args.hold, &mut tally, out)?;
+        let observer = watch.map(|w| observer_of(w, scripted.as_ref()));
+        fly_live(&flight, request, &end, args.hold, observer, &mut tally, out)?;
         if interrupt.is_set() {
             tally.abort_confirm_ms = held_ms(&interrupt);
         }
     }
     writeln!(out, "{}", tally.summary())?;
     Ok(())
-}
-
-/// Simulated trackers for the scene's subjects, moving as `script` says once started, around
-/// the simulated Solo's origin (or `--base`).
-fn scripted_trackers(
-    args: &FlyArgs,
-    scene: &crate::core::model::Scene,
-    library: &ShotLibrary,
-    script: SceneScript,
-) -> Result<SubjectTrackers, CliError> {
-    if args.vehicle.is_some() && args.base.is_none() {
-        return Err(CliError::BadInput(
-            "--script with --vehicle needs --base: the simulated trackers' ENU origin".into(),
-        ));
-    }
-    let origin = match &args.base {
-        Some(b) => GeodeticOrigin {
-            lat_deg: b[0],
-            lon_deg: b[1],
-            height_m: b[2],
-        },
-        None => crate::sim::solo::DEFAULT_HOME,
-    };
-    // The script is laid out around the first shot's camera, as composed in the scene.
-    let planning =
-        subjects::planning_scene(scene, None, FLIGHT_MARGIN_M).map_err(CliError::NoSafeResult)?;
-    let side = session_side(&planning).map_err(|e| CliError::NoSafeResult(e.to_string()))?;
-    let request = ShotRequest {
-        shot: args.to[0].0,
-        primary: None,
-        side: Some(side),
-    };
-    let camera_m = compose(&planning, library, &request)
-        .map(|shot| shot.pose.look_from_m)
-        .unwrap_or_else(|_| {
-            let [a, b] = &scene.subjects;
-            0.5 * (a.position_m + b.position_m)
-        });
-    SubjectTrackers::start(scene, &script.motions(scene, camera_m), origin)
-        .map_err(|e| CliError::BadInput(format!("cannot start the simulated trackers: {e}")))
 }
 
 /// The hold Ctrl-C started: its confirmation time, or `None` (and why, on stderr).

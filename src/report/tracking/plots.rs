@@ -2,43 +2,19 @@
 //! screen-space error of every planned shot against time, and Table 1's north-east error
 //! scatter with its CEP95 circles.
 //!
-//! Owns the figure layout and the font: text is drawn with ab_glyph from the bundled
-//! DejaVu Sans (`assets/fonts/DejaVuSans.ttf`, embedded in the binary and registered once as
-//! "sans-serif"), so the plots look the same on every machine and need no system fonts.
-//! Errors span orders of magnitude between the profiles, so the time plots use a log scale;
-//! values below its floor are drawn on the floor.
+//! Owns the figure layout (the font is [`crate::report::figure`]'s). Errors span orders of
+//! magnitude between the profiles, so the time plots use a log scale; values below its floor
+//! are drawn on the floor.
 
 use std::io;
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::prelude::*;
-use plotters::style::{FontStyle, register_font};
 
 use super::Profile;
 use super::screen::ScreenExperiment;
 use super::table1::Table1Row;
-
-static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-/// The figures' size, pixels.
-const WIDE: (u32, u32) = (1400, 700);
-
-fn io_error(e: impl std::fmt::Display) -> io::Error {
-    io::Error::other(format!("plot: {e}"))
-}
-
-/// Register the bundled font (once per process).
-fn ensure_font() -> io::Result<()> {
-    static REGISTERED: OnceLock<bool> = OnceLock::new();
-    let ok = *REGISTERED.get_or_init(|| register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
-    if ok {
-        Ok(())
-    } else {
-        Err(io_error("the bundled DejaVu Sans font does not load"))
-    }
-}
+use crate::report::figure::{FAMILY, WIDE, ensure_font, io_error};
 
 fn colour(profile: Profile, subject: usize) -> RGBColor {
     match (profile, subject) {

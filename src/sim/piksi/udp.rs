@@ -49,6 +49,8 @@ struct Shared {
 #[derive(Clone)]
 pub struct PiksiControl {
     shared: Arc<Mutex<Shared>>,
+    /// The emitter's clock: simulation time 0.
+    started: Instant,
 }
 
 impl PiksiControl {
@@ -99,9 +101,15 @@ impl PiksiControl {
         self.lock().sim.path_started_s()
     }
 
-    /// Simulation time: seconds since the emitter started.
+    /// Simulation time: seconds since the emitter started, as far as its thread has advanced
+    /// the receiver (up to one of its sleeps behind the clock).
     pub fn now_s(&self) -> f64 {
         self.lock().sim.now_s()
+    }
+
+    /// The emitter's clock now: seconds since it started (the time the truth is at now).
+    pub fn clock_s(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
     }
 
     pub fn truth(&self, t_s: f64) -> Truth {
@@ -175,6 +183,7 @@ impl PiksiEmitter {
                 link,
                 stats: EmitterStats::default(),
             })),
+            started: Instant::now(),
         };
         let stop = Arc::new(AtomicBool::new(false));
         let thread = std::thread::Builder::new()
@@ -224,7 +233,7 @@ impl Drop for PiksiEmitter {
 
 /// The thread: generate what is due, queue it through the link, send what is ready, sleep.
 fn run(control: &PiksiControl, socket: &UdpSocket, target: SocketAddr, stop: &AtomicBool) {
-    let start = Instant::now();
+    let start = control.started;
     let mut queue: BinaryHeap<Reverse<Pending>> = BinaryHeap::new();
     let mut sequence = 0u64;
     while !stop.load(AtomicOrdering::Relaxed) {

@@ -1,11 +1,14 @@
-//! `cinepilot report tracking`: the paper's tracking evaluation (Table 1 and the world- and
-//! screen-space error figure) reproduced in simulation. Checks the arguments, loads the
-//! bundled dance-duet scene (the subjects' templates) and the shot library, runs
-//! [`crate::report::tracking`], writes report.md, the CSVs and the PNGs into `--out`, and
-//! prints the tables. Deterministic for a given `--seed`.
+//! `cinepilot report`: the evaluations in simulation. `report tracking` is the paper's
+//! tracking evaluation (Table 1 and the world- and screen-space error figure): it checks the
+//! arguments, loads the bundled dance-duet scene (the subjects' templates) and the shot
+//! library, runs [`crate::report::tracking`], writes report.md, the CSVs and the PNGs into
+//! `--out`, and prints the tables; deterministic for a given `--seed`. `report live` (the
+//! [`live`] module) flies the live shots on scripted motion and measures them.
+
+mod live;
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 
@@ -25,6 +28,10 @@ pub enum ReportKind {
     /// Table 1 (stationary noise, loop closure) and the screen-space experiment, both
     /// receiver profiles, in simulation.
     Tracking(TrackingArgs),
+    /// Live shots on scripted motion with the simulated Solo: framing error, shot size,
+    /// clearance to the true spheres, jerk, yaw-rate reversals and planning time per script
+    /// and shot type.
+    Live(live::LiveArgs),
 }
 
 #[derive(Debug, Args)]
@@ -94,6 +101,7 @@ pub(super) fn run(
 ) -> Result<(), CliError> {
     match &args.report {
         ReportKind::Tracking(t) => run_tracking(t, library, out),
+        ReportKind::Live(l) => live::run(l, library, out),
     }
 }
 
@@ -103,16 +111,27 @@ fn run_tracking(
     out: &mut impl Write,
 ) -> Result<(), CliError> {
     let config = config_of(args)?;
-    if args.out.exists() && !args.out.is_dir() {
-        return Err(CliError::BadInput(format!(
-            "--out: {} exists and is not a folder",
-            args.out.display()
-        )));
-    }
+    check_out(&args.out)?;
     let scene = load_scene(&bundled_scene_path())?;
     let report = tracking::run(&config, &scene, library);
     let written = tracking::write_outputs(&report, &args.out)?;
-    out.write_all(tracking::tables::markdown(&report).as_bytes())?;
+    print_report(out, &tracking::tables::markdown(&report), &written)
+}
+
+/// `--out` is a folder, or nothing yet.
+fn check_out(dir: &Path) -> Result<(), CliError> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(CliError::BadInput(format!(
+            "--out: {} exists and is not a folder",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Print a report's tables and the files it wrote.
+fn print_report(out: &mut impl Write, markdown: &str, written: &[PathBuf]) -> Result<(), CliError> {
+    out.write_all(markdown.as_bytes())?;
     writeln!(out)?;
     for path in written {
         writeln!(out, "wrote {}", path.display())?;
