@@ -1,7 +1,7 @@
 //! `cinepilot report live` through the real binary, on one script and one shot with a short
 //! hold (the simulated Solo and trackers on 127.0.0.1, in real time): report.md, the run's CSV
 //! and both plots are written and announced, the table is printed, the time series parses and
-//! is sane (finite, framing error within a loose bound, the camera outside every true sphere,
+//! is sane (finite, the framing error's RMS within a loose bound, the camera outside every true sphere,
 //! a step time for every tick), and unusable arguments exit 2 naming their flag.
 
 #[path = "support/binary.rs"]
@@ -86,7 +86,8 @@ fn one_short_run_writes_its_files_and_sane_figures() {
             "{row:?}"
         );
         if let Some(e) = number(row, "framing_error") {
-            assert!((0.0..=1.0).contains(&e), "{row:?}");
+            // Behind the camera counts 1; a point far off the frame may count more.
+            assert!(e.is_finite() && e >= 0.0, "{row:?}");
             framing.push(e);
             let clearance = number(row, "clearance_m").expect("measured with the framing");
             assert!(clearance >= 0.0, "inside a true sphere: {row:?}");

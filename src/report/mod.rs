@@ -7,8 +7,9 @@
 //! Each report drives the product's real paths (the simulated receivers' SBP through
 //! the framer and the tracker, shots composed by the core) and compares them with the
 //! simulator's ground truth; it never changes them. Uses `sim`, `tracking`, `core`, and
-//! `plotters` for the figures; the `cli` layer only parses arguments, loads the scene and the
-//! shot library, and names the output folder.
+//! `plotters` for the figures; the `cli` layer parses arguments, loads the scene and the shot
+//! library, names the output folder and, for `live`, flies the runs through `fly`'s own code
+//! (whose ticks this module measures).
 
 pub mod figure;
 pub mod live;
