@@ -9,8 +9,9 @@
 //! Elsewhere each test says on stderr that it did not run. What they check: `cinepilot fly`
 //! through sphere-touching shots in calm air and in wind (tracking, clearance to the true
 //! spheres, the summary), abort-and-hold mid-move by Ctrl-C and through the console's director,
-//! the binary killed mid-move (GUID_TIMEOUT), the gimbal following the commanded pitch, and the
-//! built-in simulated Solo beside the real one on the same move.
+//! the binary killed mid-move (GUID_TIMEOUT), the gimbal following the commanded pitch, the
+//! built-in simulated Solo beside the real one on the same move, and a short live shot with
+//! simulated trackers on a walking pair (`fly --live --script`).
 
 #[path = "support/fly_child.rs"]
 mod fly_child;
@@ -44,6 +45,11 @@ fn fly(sitl: &Sitl, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
 
 /// `fly` against the vehicle at `url`, as [`fly`] does.
 fn fly_vehicle(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
+    Fly::spawn(&fly_args(url, dir, to))
+}
+
+/// [`fly_vehicle`]'s arguments.
+fn fly_args(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Vec<String> {
     let base = [ORIGIN.lat_deg, ORIGIN.lon_deg, ORIGIN.height_m].map(|v| v.to_string());
     let mut args: Vec<String> = [
         "--vehicle",
@@ -65,7 +71,7 @@ fn fly_vehicle(url: &str, dir: &temp_dir::TempDir, to: &[&str]) -> Fly {
         args.push("--to".into());
         args.push((*shot).into());
     }
-    Fly::spawn(&args)
+    args
 }
 
 /// Through shots that stand on the margin sphere, where the vehicle stops a few centimetres
@@ -106,6 +112,42 @@ fn fly_through_sphere_touching_shots_in_wind() {
     let dir = temp_dir::TempDir::new("sitl", "wind");
     let out = fly(&sitl, &dir, &TOUCHING).output();
     check_flown(&out, 0.20, 0.40);
+}
+
+/// A live shot on the real autopilot: the issue's targets are not met there yet (the framing
+/// error rises while B walks away, 8% RMS and 22% p95 in one run, where the simulated Solo keeps
+/// it within 1%), so this checks that the live segment runs to its end with the framing
+/// measured and sane, and the camera outside every sphere.
+#[test]
+fn a_live_shot_with_simulated_trackers_on_the_real_autopilot() {
+    // The framing error needs the gimbal's reported pitch: SITL with its servo gimbal.
+    let Some(sitl) = Sitl::start(SitlSetup {
+        gimbal: true,
+        ..setup(18)
+    }) else {
+        return;
+    };
+    let dir = temp_dir::TempDir::new("sitl", "live");
+    // Simulated trackers on the dancers (their ENU origin at SITL's, --base): B stands 3 s,
+    // turns and walks 8.4 m away from A once the shot is live; the real autopilot flies it.
+    let mut args = fly_args(&sitl.url(), &dir, &["apex"]);
+    args.extend(["--live", "--hold", "14", "--script", "walk-away"].map(String::from));
+    let out = Fly::spawn(&args).output();
+    let s = &out.summary;
+    let rms = s["framing_rms"].as_f64().expect("framing_rms");
+    let p95 = s["framing_p95"].as_f64().expect("framing_p95");
+    let clearance = s["min_clearance_m"].as_f64().expect("min_clearance_m");
+    eprintln!(
+        "walk-away live on ArduCopter SITL: framing rms {rms:.4}, p95 {p95:.4}, \
+         clearance {clearance:.2} m; {s}"
+    );
+    assert!(rms.is_finite() && (0.0..=0.15).contains(&rms), "{s}");
+    assert!(p95.is_finite() && (0.0..=0.40).contains(&p95), "{s}");
+    assert!(clearance >= 0.0, "inside a sphere: {s}");
+    let live = out.transitions.last().expect("the live line");
+    assert_eq!(live["live"], "apex", "{live}");
+    assert!(live["stopped"].is_null(), "{live}");
+    assert!(live["sent"].as_u64().is_some_and(|n| n >= 300), "{live}");
 }
 
 /// Once the move to `shot` is under way and the vehicle moves at over 0.5 m/s; its speed.

@@ -6,7 +6,8 @@
 //! The same source plays moves: a [`Handoff`] (a move planned from one of its own setpoints,
 //! `core::handover`) queued while it streams takes over at the next tick, exactly from where
 //! that setpoint was, and when the move ends its shot is kept live from the move's last
-//! setpoint, with no gap in the stream.
+//! setpoint, with no gap in the stream. Each live tick, as measured (the controller's step
+//! time, the vehicle's reported camera), goes to an optional [`LiveObserver`] (`report live`).
 
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
@@ -78,6 +79,23 @@ impl LiveProgress {
     }
 }
 
+/// One tick as it was measured, for whoever records a live shot.
+#[derive(Clone, Debug)]
+pub struct LiveObservation<'a> {
+    /// Seconds since the live shot started.
+    pub t_s: f64,
+    /// The wall time of the tick's [`LiveController::step`], seconds.
+    pub step_s: f64,
+    pub tick: &'a LiveTick,
+    /// The camera as the vehicle reported it at the tick, where it has.
+    pub camera: Option<ReportedCamera>,
+    /// The framed subject, or `None` for the pair's midpoint.
+    pub framed: Option<usize>,
+}
+
+/// Called with every tick of a live shot, from the stream's thread.
+pub type LiveObserver = Box<dyn FnMut(&LiveObservation) + Send>;
+
 /// Where the subjects come from.
 pub enum Subjects {
     /// The scene's, standing where it puts them.
@@ -107,6 +125,7 @@ pub struct LiveSource {
     /// The move being played, if any.
     playing: Option<Handoff>,
     label: String,
+    observer: Option<LiveObserver>,
 }
 
 impl LiveSource {
@@ -153,7 +172,13 @@ impl LiveSource {
             pending: Arc::new(Mutex::new(None)),
             playing: None,
             label: String::new(),
+            observer: None,
         }
+    }
+
+    /// Have `observer` see every live tick as it is measured.
+    pub fn observe(&mut self, observer: LiveObserver) {
+        self.observer = Some(observer);
     }
 
     /// Open with `handoff` (its `from_tick` 0): the move is played first, then its shot kept
@@ -185,13 +210,17 @@ impl LiveSource {
         }
     }
 
-    /// The framing error now: the vehicle's reported pose against the tracked framed point.
-    fn framing_now(&self, target: &FramingTarget, primary: Option<usize>) -> Option<f64> {
-        let framed = match primary {
+    /// The tracked framed point: the primary's, or the pair's midpoint.
+    fn framed_m(&self, primary: Option<usize>) -> Vec3 {
+        match primary {
             Some(p) => self.tracks[p].position_m,
             None => 0.5 * (self.tracks[0].position_m + self.tracks[1].position_m),
-        };
-        reported_framing(&self.session, &self.world, target, &framed)
+        }
+    }
+
+    /// The framing error now: the vehicle's reported pose against the tracked framed point.
+    fn framing_now(&self, target: &FramingTarget, primary: Option<usize>) -> Option<f64> {
+        reported_framing(&self.session, &self.world, target, &self.framed_m(primary))
     }
 
     /// The next setpoint of the move being played (taking a queued one over first), or `None`
@@ -300,6 +329,7 @@ impl SetpointSource for LiveSource {
             .world
             .vehicle_m(&self.session.state())
             .map(|(p, v, _)| (p, v));
+        let stepping = Instant::now();
         let tick = self.controller.step(
             &self.scene,
             &self.tracks,
@@ -307,8 +337,20 @@ impl SetpointSource for LiveSource {
             &self.library,
             1.0 / self.rate_hz,
         );
+        let step_s = stepping.elapsed().as_secs_f64();
         let primary = self.controller.framed_subject(&self.library);
-        let error = self.framing_now(&tick.framing, primary);
+        let camera = reported_camera(&self.session, &self.world);
+        let error = camera.map(|c| framing_error(&c, &tick.framing, &self.framed_m(primary)));
+        if let Some(observer) = &mut self.observer {
+            let t_s = self.started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+            observer(&LiveObservation {
+                t_s,
+                step_s,
+                tick: &tick,
+                camera,
+                framed: primary,
+            });
+        }
         let phase = LivePhase::Live {
             label: self.label.clone(),
             mode,
@@ -337,13 +379,17 @@ pub fn reported_framing(
     target: &FramingTarget,
     framed_m: &Vec3,
 ) -> Option<f64> {
+    reported_camera(session, world).map(|c| framing_error(&c, target, framed_m))
+}
+
+/// The camera as the vehicle reports it now: its position, yaw and gimbal pitch.
+pub fn reported_camera(session: &Session, world: &WorldFrame) -> Option<ReportedCamera> {
     let state = session.state();
     let (position_m, _, _) = world.vehicle_m(&state)?;
     let yaw_ned = state.attitude.as_ref()?.value.yaw_rad;
-    let camera = ReportedCamera {
+    Some(ReportedCamera {
         position_m,
         yaw_rad: std::f64::consts::FRAC_PI_2 - yaw_ned,
         gimbal_pitch_rad: state.gimbal_pitch_rad.as_ref()?.value,
-    };
-    Some(framing_error(&camera, target, framed_m))
+    })
 }
