@@ -27,8 +27,9 @@ fn wait(director: &Director, what: &str, within_s: f64, done: impl Fn(&Snapshot)
         }
         assert!(
             Instant::now() < until,
-            "{what}: not within {within_s} s; flight {:?}; log:\n{}",
+            "{what}: not within {within_s} s; flight {:?}; live {:?}; log:\n{}",
             snapshot.flight,
+            snapshot.live.view,
             snapshot.log.join("\n")
         );
         std::thread::sleep(Duration::from_millis(50));
@@ -81,7 +82,9 @@ fn a_live_shot_follows_a_walk_and_hands_over_to_the_next_shot_from_the_moving_ca
         s.preview.as_ref().is_some_and(|p| p.label == "apex")
     });
     director.fly();
-    wait(&director, "apex live on arrival", 90.0, |s| live_on(s, "apex"));
+    wait(&director, "apex live on arrival", 90.0, |s| {
+        live_on(s, "apex")
+    });
     // The pair walks off together; the camera keeps the apex.
     director
         .play_script(SceneScript::WalkTogether)
@@ -97,25 +100,34 @@ fn a_live_shot_follows_a_walk_and_hands_over_to_the_next_shot_from_the_moving_ca
     eprintln!("apex live over the walk: framing rms {walk_rms:.4} (tracked positions)");
     assert!(walk_rms < 0.05, "framing rms {walk_rms}");
     // The next shot, called while the camera follows the walk: planned from its motion.
-    let close = shot_index(&director, "close apex");
+    let close = shot_index(&director, "close-apex");
     director.preview(close);
-    wait(&director, "close apex previewed from the moving camera", 20.0, |s| {
-        s.preview
-            .as_ref()
-            .is_some_and(|p| p.label == "close apex" && p.from_motion)
-    });
+    wait(
+        &director,
+        "close apex previewed from the moving camera",
+        30.0,
+        |s| {
+            s.preview
+                .as_ref()
+                .is_some_and(|p| p.label == "close-apex" && p.from_motion)
+        },
+    );
     let preview = director.snapshot().preview.clone().expect("the preview");
     let first = preview.plan.trajectory.samples[0];
-    assert!(first.velocity_m_s.norm() > 0.2, "from the motion: {}", first.velocity_m_s);
+    assert!(
+        first.velocity_m_s.norm() > 0.2,
+        "from the motion: {}",
+        first.velocity_m_s
+    );
     director.fly();
     wait(&director, "moving to the close apex", 10.0, |s| {
         s.live
             .view
             .as_ref()
-            .is_some_and(|v| v.label == "close apex" && v.moving)
+            .is_some_and(|v| v.label == "close-apex" && v.moving)
     });
     wait(&director, "close apex live on arrival", 60.0, |s| {
-        live_on(s, "close apex")
+        live_on(s, "close-apex")
     });
     let s = director.snapshot();
     assert!(flying(&s), "the stream never stopped: {:?}", s.flight);

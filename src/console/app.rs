@@ -8,7 +8,6 @@ use egui::{Button, CentralPanel, Color32, Frame, Panel, RichText, Ui};
 use crate::console::drone_view::{self, DroneView, ViewSource};
 use crate::console::frames::FrameRecorder;
 use crate::console::framing_meter;
-use crate::sim::SceneScript;
 use crate::console::preview::{self, PreviewPlots, Timeline};
 use crate::console::settings::{ConsoleSettings, Endpoints};
 use crate::console::toasts::Toasts;
@@ -18,6 +17,7 @@ use crate::core::flight::MovePace;
 use crate::core::geometry::Vec3;
 use crate::core::timing::TrajectorySample;
 use crate::director::{Director, DirectorConfig, FlightState, Snapshot};
+use crate::sim::SceneScript;
 
 /// A director action that waits for a confirmation.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -31,7 +31,10 @@ pub fn colour(e: f64) -> Color32 {
 pub fn indicator(ui: &mut Ui, view: &LiveView) {
     let (text, colour) = match (view.moving, view.mode) {
         (true, _) => (format!("● MOVING to {}", view.label), Color32::LIGHT_BLUE),
-        (false, LiveMode::Live) => (format!("● LIVE {}", view.label), Color32::from_rgb(80, 200, 90)),
+        (false, LiveMode::Live) => (
+            format!("● LIVE {}", view.label),
+            Color32::from_rgb(80, 200, 90),
+        ),
         (false, LiveMode::Locked) => (format!("■ LOCKED {}", view.label), Color32::GRAY),
     };
     ui.label(RichText::new(text).strong().color(colour));
@@ -59,11 +62,7 @@ pub fn show(ui: &mut Ui, live: &LiveSnapshot) {
             .fill(colour(now))
             .text(format!("{:.1}% of the frame width", 100.0 * now)),
     );
-    let points: PlotPoints = live
-        .framing
-        .iter()
-        .map(|&(t, e)| [t, 100.0 * e])
-        .collect();
+    let points: PlotPoints = live.framing.iter().map(|&(t, e)| [t, 100.0 * e]).collect();
     Plot::new("framing error")
         .height(PLOT_HEIGHT)
         .show_background(false)

@@ -18,8 +18,8 @@ use crate::core::live::{LiveController, LiveMode, LiveStatus, LiveTick, SubjectT
 use crate::core::model::Scene;
 use crate::core::shots::{ShotLibrary, ShotRequest};
 use crate::core::timing::{TimedTrajectory, Timing, TrajectorySample};
-use crate::link::setpoint::WorldFrame;
 use crate::director::subjects;
+use crate::link::setpoint::WorldFrame;
 use crate::link::{Session, SetpointSource};
 use crate::tracking::TrackingHub;
 
@@ -284,7 +284,9 @@ impl LiveSource {
     fn set_horizon(&mut self, sample: &TrajectorySample) {
         let steps = (HORIZON_S * self.rate_hz).round() as usize;
         self.horizon.samples.clear();
-        self.horizon.samples.extend((0..=steps).map(|k| {
+        // The setpoint itself as it is (its acceleration and jerk fed forward), then carried on.
+        self.horizon.samples.push(*sample);
+        self.horizon.samples.extend((1..=steps).map(|k| {
             let dt = k as f64 / self.rate_hz;
             TrajectorySample {
                 t_s: sample.t_s + dt,

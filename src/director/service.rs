@@ -299,7 +299,8 @@ impl Director {
     /// walking from where they stand, laid out around the vehicle's camera); an error (also
     /// warned) where the trackers are real or the vehicle's position is unknown.
     pub fn play_script(&self, script: crate::sim::SceneScript) -> Result<(), String> {
-        self.try_play_script(script).inspect_err(|e| self.shared.warn(format!("simulator: {e}")))
+        self.try_play_script(script)
+            .inspect_err(|e| self.shared.warn(format!("simulator: {e}")))
     }
 
     fn try_play_script(&self, script: crate::sim::SceneScript) -> Result<(), String> {
@@ -315,7 +316,8 @@ impl Director {
         for (emitter, motion) in field.trackers.iter().zip(motions) {
             emitter.control().play(motion);
         }
-        self.shared.log(format!("simulator: {script} ({})", script.describe()));
+        self.shared
+            .log(format!("simulator: {script} ({})", script.describe()));
         Ok(())
     }
 

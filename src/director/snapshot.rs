@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use crate::core::flight::{MovePace, VehicleProfile};
 use crate::core::framing::FramingTarget;
-use crate::core::live::LiveMode;
 use crate::core::geometry::Side;
+use crate::core::live::LiveMode;
 use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::Plan;
 use crate::core::projection::ScreenPoint;

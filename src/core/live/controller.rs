@@ -130,8 +130,12 @@ const ESCAPE_UP: f64 = 0.3;
 /// The time constant with which a motion allowance shrinks once a subject slows or turns
 /// away, seconds.
 const ALLOWANCE_DECAY_S: f64 = 3.0;
-/// How far above the geofence's floor a live pose is held, metres.
-const GOAL_FLOOR_M: f64 = 0.7;
+/// How far off its setpoints the flight margin expects the vehicle (`director::FLIGHT_MARGIN_M`
+/// allows for 0.1 m of tracking in calm air), metres: beyond it the spheres grow.
+const TRACKING_BUDGET_M: f64 = 0.1;
+/// How far above the geofence's floor a live pose is held, metres: the vehicle's own height
+/// wavers by a few decimetres while it follows, and the fence guard brakes on what it reports.
+const GOAL_FLOOR_M: f64 = 1.0;
 /// What a BRAKE run keeps above the geofence's floor, metres.
 const FLOOR_MARGIN_M: f64 = 0.5;
 /// The share of the vehicle's climb and descent rates a live camera uses.
@@ -185,6 +189,9 @@ pub struct LiveController {
     last_aim: Option<(f64, f64)>,
     /// Each subject's motion allowance now, metres: up at once, down slowly.
     allowances_m: [f64; 2],
+    /// How far the vehicle has been off its setpoints beyond what the flight margin allows
+    /// for, metres: up at once, down slowly. Every sphere is grown by it.
+    tracking_allowance_m: f64,
     t_s: f64,
 }
 
@@ -224,6 +231,7 @@ impl LiveController {
             aim_rates: (0.0, 0.0),
             last_aim: None,
             allowances_m: [0.0; 2],
+            tracking_allowance_m: 0.0,
             t_s: start.t_s,
         }
     }
@@ -260,8 +268,10 @@ impl LiveController {
             for (i, subject) in scene.subjects.iter_mut().enumerate() {
                 subject.position_m = anchors[i].predicted_m(&tracks[i], ahead_s);
                 subject.gaze = anchors[i].gaze();
-                subject.d_min_m +=
-                    self.margin_m + UNCERTAINTY_SIGMAS * tracks[i].sigma_m + self.allowances_m[i];
+                subject.d_min_m += self.margin_m
+                    + UNCERTAINTY_SIGMAS * tracks[i].sigma_m
+                    + self.allowances_m[i]
+                    + self.tracking_allowance_m;
             }
         }
         scene
@@ -327,7 +337,9 @@ impl LiveController {
             MovingSphere {
                 centre_m: tracks[i].position_m,
                 velocity_m_s: tracks[i].velocity_m_s,
-                radius_m: template.subjects[i].d_min_m + UNCERTAINTY_SIGMAS * tracks[i].sigma_m,
+                radius_m: template.subjects[i].d_min_m
+                    + UNCERTAINTY_SIGMAS * tracks[i].sigma_m
+                    + self.tracking_allowance_m,
                 growth_m_s: self.params.subject_speed_uncertainty_m_s * share,
             }
         })
@@ -491,8 +503,15 @@ impl LiveController {
             }
         }
         // The allowances grow at once (safety) and shrink slowly (no back-and-forth).
+        let keep = (-dt_s / ALLOWANCE_DECAY_S).exp();
+        if let Some((reported_m, _)) = vehicle {
+            // The setpoints keep the spheres; the vehicle flies them only so closely.
+            let off_m = (reported_m - self.motion.position_m).norm() - TRACKING_BUDGET_M;
+            if off_m.is_finite() {
+                self.tracking_allowance_m = off_m.max(self.tracking_allowance_m * keep).max(0.0);
+            }
+        }
         if let Some(anchors) = self.anchors {
-            let keep = (-dt_s / ALLOWANCE_DECAY_S).exp();
             for (i, anchor) in anchors.iter().enumerate() {
                 let wanted = motion_allowance_m(
                     &self.profile,

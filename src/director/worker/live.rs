@@ -150,10 +150,12 @@ impl Worker {
         request: ShotRequest,
     ) -> Result<(Preview, usize), String> {
         let live = self.live.as_ref().ok_or("no live shot streams")?;
-        let (tick, start) = live.progress().cursor.ok_or("the live shot has not started")?;
+        let (tick, start) = live
+            .progress()
+            .cursor
+            .ok_or("the live shot has not started")?;
         let tracks = self.tracks();
-        let truth =
-            subjects::planning_scene(&self.config.scene, Some(&self.shared.hub), 0.0)?;
+        let truth = subjects::planning_scene(&self.config.scene, Some(&self.shared.hub), 0.0)?;
         let planning = self.with_allowances(
             subjects::planning_scene(&self.config.scene, Some(&self.shared.hub), FLIGHT_MARGIN_M)?,
             &tracks,
@@ -163,7 +165,10 @@ impl Worker {
             .side
             .map_or_else(|| session_side(&planning).map_err(|e| e.to_string()), Ok)?;
         let params = self.config.profile.live;
-        let velocities = tracks.map(|t| t.velocity_m_s);
+        // Predicted as the live shot predicts: a subject who sways (below the standing speed)
+        // stands, the velocity fading in up to the moving speed.
+        let velocities =
+            tracks.map(|t| t.velocity_m_s * params.motion_share(t.velocity_m_s.norm()));
         // The camera arrives moving with the pair where live shots are on, at rest where not.
         let frame_velocity_m_s = if self.live_enabled {
             0.5 * (velocities[0] + velocities[1])
@@ -253,10 +258,12 @@ impl Worker {
                     live.request = fresh.request;
                     live.label = fresh.label.clone();
                 }
+                self.streaming = Some(fresh.label.clone());
                 self.shared.log(format!(
                     "fly {}: from the moving camera, {duration_s:.1} s",
                     fresh.label
                 ));
+                self.wanted_preview = None;
                 self.shared.update(|s| s.preview = None);
             }
             Err(e) => self.shared.warn(format!("fly {}: {e}", preview.label)),
@@ -328,30 +335,52 @@ impl Worker {
     }
 
     /// Plan the preview again from where the moving camera is now (twice a second), so that
-    /// what is shown is what would fly.
+    /// what is shown is what would fly; a preview the motion refused is tried again each time
+    /// (the subjects walk on) until one is planned or another shot is asked for.
     pub(super) fn refresh_live_preview(&mut self) {
         if !self.streaming_live() {
             return;
         }
         let snapshot = self.shared.snapshot.load_full();
-        let Some(preview) = snapshot.preview.as_ref().filter(|p| p.from_motion) else {
+        let label = match (&snapshot.preview, &self.wanted_preview) {
+            (Some(p), _) if p.from_motion => p.label.clone(),
+            (None, Some(label)) => label.clone(),
+            _ => return,
+        };
+        let Some(option) = snapshot.shots.iter().find(|o| o.label == label) else {
             return;
         };
-        let Some(option) = snapshot.shots.iter().find(|o| o.label == preview.label) else {
+        let Some(side) = snapshot.side else {
             return;
         };
-        match self.plan_from_live(option, preview.request) {
-            Ok((fresh, _)) => self.shared.update(|s| s.preview = Some(Arc::new(fresh.clone()))),
-            Err(e) => {
-                self.shared.update(|s| s.preview = None);
+        let request = ShotRequest {
+            shot: option.shot,
+            primary: option.primary,
+            side: Some(side),
+        };
+        match self.plan_from_live(option, request) {
+            Ok((fresh, _)) => {
+                if snapshot.preview.is_none() {
+                    self.shared.log(format!(
+                        "preview {label}: from the moving camera, {:.1} s",
+                        fresh.plan.trajectory.timing.duration_s
+                    ));
+                }
                 self.shared
-                    .warn(format!("preview {}: {e}", preview.label));
+                    .update(|s| s.preview = Some(Arc::new(fresh.clone())));
+            }
+            Err(e) => {
+                if snapshot.preview.is_some() {
+                    self.shared.warn(format!("preview {label}: {e}"));
+                }
+                self.shared.update(|s| s.preview = None);
             }
         }
     }
 
     /// The live stream has ended.
     pub(super) fn end_live(&mut self) {
+        self.wanted_preview = None;
         if self.live.take().is_some() {
             self.shared.update(|s| s.live.view = None);
         }

@@ -17,8 +17,8 @@ use crate::core::model::{CameraPose, Scene};
 use crate::core::plan::plan_move;
 use crate::core::shots::library::Frame;
 use crate::core::shots::{ShotRequest, ShotType, compose, session_side};
-use crate::director::live::reported_framing;
 use crate::core::transition::solver::BlendWorkspace;
+use crate::director::live::reported_framing;
 use crate::director::service::{
     BRAKE_TIMEOUT, Command, PREVIEW_START_TOLERANCE_M, PREVIEW_TAKEOFF_HEIGHT_M, RECOMPOSE_EVERY,
     Shared,
@@ -47,6 +47,8 @@ pub(crate) struct Worker {
     /// The framing error of a plain move flying: (seconds since it started, frame widths).
     framing: Vec<(f64, f64)>,
     streamed_at: Option<Instant>,
+    /// The shot a preview from the moving camera was asked for (tried again until planned).
+    wanted_preview: Option<String>,
 }
 
 impl Worker {
@@ -69,6 +71,7 @@ impl Worker {
             live: None,
             framing: Vec::new(),
             streamed_at: None,
+            wanted_preview: None,
         }
     }
 
@@ -306,6 +309,7 @@ impl Worker {
                 }
             });
         }
+        self.wanted_preview = live.then(|| label.clone());
         let result = if live {
             self.preview_from_live(&option)
         } else {
