@@ -435,7 +435,7 @@ impl ConsoleApp {
     /// The simulator's scene scripts: the subjects walk, jog, circle, come at the camera.
     fn script_control(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
-            egui::ComboBox::from_id_salt("scene script")
+            egui::ComboBox::from_label("Scene script")
                 .selected_text(self.script.to_string())
                 .show_ui(ui, |ui| {
                     for script in SceneScript::ALL {
@@ -444,7 +444,7 @@ impl ConsoleApp {
                     }
                 });
             if ui
-                .button("Play")
+                .button("Play script")
                 .on_hover_text("the simulated subjects move as the script says, from now on")
                 .clicked()
             {

@@ -25,6 +25,8 @@ use crate::tracking::TrackingHub;
 
 /// How far ahead the guards see a live setpoint (at its velocity), seconds.
 const HORIZON_S: f64 = 1.0;
+/// A queued move planned from a setpoint older than this is dropped, seconds.
+const STALE_HANDOFF_S: f64 = 0.5;
 /// Framing errors kept for the console's plot and the summary (at 25 Hz, ten minutes).
 const ERRORS_KEPT: usize = 15_000;
 
@@ -231,7 +233,9 @@ impl LiveSource {
             .lock()
             .unwrap_or_else(PoisonError::into_inner)
             .take_if(|h| h.from_tick <= k);
-        if let Some(h) = queued {
+        // A move planned from a setpoint long past would jump: it is dropped (the worker plans
+        // again from a fresh one).
+        if let Some(h) = queued.filter(|h| k - h.from_tick <= self.stale_ticks()) {
             self.label = h.label.clone();
             self.playing = Some(h);
         }
@@ -246,6 +250,11 @@ impl LiveSource {
             self.controller.retarget(h.request, &last);
         }
         None
+    }
+
+    /// How many ticks after its setpoint a queued move may still take over.
+    fn stale_ticks(&self) -> usize {
+        (STALE_HANDOFF_S * self.rate_hz).ceil() as usize
     }
 
     /// Publish one tick: its setpoint, framing error and status.
