@@ -190,6 +190,9 @@ fn scripted_walks_are_framed_within_the_targets_and_kept_clear() {
         (SceneScript::WalkTogether, 0.02, 0.04),
         (SceneScript::StopAndGo, 0.02, 0.04),
         (SceneScript::Jog, 0.05, 1.0),
+        // Half a turn round each other in 3 s: the camera goes round at what the yaw rate
+        // allows (the size gives), the placement holds.
+        (SceneScript::Circling, 0.02, 0.04),
     ] {
         let seconds = script.duration_s(&scene, first_pose(&scene, ShotType::Apex)) + 2.0;
         let out = fly_live(

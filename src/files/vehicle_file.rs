@@ -83,6 +83,7 @@ struct LiveDoc {
     subject_speed_uncertainty_m_s: f64,
     after_stop_s: f64,
     escape_margin_m: f64,
+    bearing_rate_share: f64,
     yield_order: YieldOrderDoc,
 }
 
@@ -114,6 +115,7 @@ impl Default for LiveDoc {
             subject_speed_uncertainty_m_s: p.subject_speed_uncertainty_m_s,
             after_stop_s: p.after_stop_s,
             escape_margin_m: p.escape_margin_m,
+            bearing_rate_share: p.bearing_rate_share,
             yield_order: match p.yield_order {
                 YieldOrder::SizeFirst => YieldOrderDoc::SizeFirst,
                 YieldOrder::PlacementFirst => YieldOrderDoc::PlacementFirst,
@@ -142,6 +144,7 @@ impl From<LiveDoc> for LiveParams {
             subject_speed_uncertainty_m_s: doc.subject_speed_uncertainty_m_s,
             after_stop_s: doc.after_stop_s,
             escape_margin_m: doc.escape_margin_m,
+            bearing_rate_share: doc.bearing_rate_share,
             yield_order: match doc.yield_order {
                 YieldOrderDoc::SizeFirst => YieldOrder::SizeFirst,
                 YieldOrderDoc::PlacementFirst => YieldOrder::PlacementFirst,

@@ -63,6 +63,10 @@ pub struct LiveParams {
     /// Below this stop clearance the setpoint already bends towards the escape (the closer,
     /// the more), metres.
     pub escape_margin_m: f64,
+    /// The share of the cinematic yaw rate at which the camera's bearing from the framed point
+    /// may turn as it follows (the rest is the aim's, to keep the placement): where more is
+    /// needed, the camera lags and the size gives.
+    pub bearing_rate_share: f64,
     pub yield_order: YieldOrder,
 }
 
@@ -86,6 +90,7 @@ impl Default for LiveParams {
             subject_speed_uncertainty_m_s: 0.1,
             after_stop_s: 1.0,
             escape_margin_m: 1.0,
+            bearing_rate_share: 0.8,
             yield_order: YieldOrder::SizeFirst,
         }
     }
@@ -145,6 +150,12 @@ impl LiveParams {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err((name, format!("{value} is not zero or more")));
             }
+        }
+        if !(self.bearing_rate_share > 0.0 && self.bearing_rate_share <= 1.0) {
+            return Err((
+                "live.bearing_rate_share",
+                format!("{} is not in (0, 1]", self.bearing_rate_share),
+            ));
         }
         if !(self.moving_speed_m_s > self.standing_speed_m_s && self.moving_speed_m_s.is_finite()) {
             return Err((

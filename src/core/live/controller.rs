@@ -9,7 +9,8 @@ use crate::core::geometry::Vec3;
 use crate::core::live::aim::view_to;
 use crate::core::live::anchor::{Anchor, wrap_rad};
 use crate::core::live::follow::{
-    Angle, AngleLimits, Kinematic, MotionLimits, advance, clamp_norm, follow_angle, jerk_towards,
+    Angle, AngleLimits, Kinematic, MotionLimits, Orbit, advance, clamp_norm, follow_angle,
+    jerk_around, jerk_towards,
 };
 use crate::core::live::safety::{
     MovingSphere, escape_clearance_m, stop_clearance_m, tick_clearance_m,
@@ -425,14 +426,30 @@ impl LiveController {
     /// The next setpoint after `dt_s`: the nominal one where its stops clear the spheres by
     /// the escape margin, else the least bent towards the escape that keeps the link-loss
     /// rule, else the one that comes closest to keeping it.
-    fn safe_next(&self, goal: Option<&Goal>, spheres: &[MovingSphere], dt_s: f64) -> Next {
+    fn safe_next(
+        &self,
+        goal: Option<&Goal>,
+        orbit: &Orbit,
+        spheres: &[MovingSphere],
+        dt_s: f64,
+    ) -> Next {
         let limits = self.follow_limits();
-        let (goal_m, goal_m_s) = match goal {
-            Some(g) => (g.look_from_m, g.velocity_m_s),
-            None => (self.motion.position_m, Vec3::zeros()),
+        let nominal_jerk = match goal {
+            Some(g) => jerk_around(
+                &self.motion,
+                &g.look_from_m,
+                &g.velocity_m_s,
+                orbit,
+                &limits,
+            ),
+            None => jerk_towards(
+                &self.motion,
+                &self.motion.position_m,
+                &Vec3::zeros(),
+                &limits,
+            ),
         };
-        let nominal_jerk = jerk_towards(&self.motion, &goal_m, &goal_m_s, &limits);
-        let nominal = advance(&self.motion, &nominal_jerk, dt_s, &limits);
+        let nominal = advance(&self.motion, &nominal_jerk, dt_s, &limits, Some(orbit));
         let clearance = self.clearance_of(&nominal, spheres, dt_s);
         // Within the escape margin the setpoint already bends towards the escape, the more the
         // closer: a subject who comes on is met early, not at the last tick.
@@ -459,21 +476,25 @@ impl LiveController {
             escape.max_jerk_m_s3,
         );
         let blends = std::iter::once(soft).chain(ESCAPE_BLENDS.into_iter().filter(|&b| b > soft));
+        // Each blend is tried with the bearing rate held (the aim keeps the placement) and,
+        // where that fails the rule, free (safety first).
         for blend in blends {
             let jerk = nominal_jerk * (1.0 - blend) + escape_jerk * blend;
-            let state = advance(&self.motion, &jerk, dt_s, &escape);
-            let clearance = self.clearance_of(&state, spheres, dt_s);
-            let candidate = Next {
-                state,
-                jerk_m_s3: jerk,
-                clearance,
-                escaping: true,
-            };
-            if clearance.rule_m >= 0.0 {
-                return candidate;
-            }
-            if clearance.rule_m > best.clearance.rule_m || !best.escaping {
-                best = candidate;
+            for held in [Some(orbit), None] {
+                let state = advance(&self.motion, &jerk, dt_s, &escape, held);
+                let clearance = self.clearance_of(&state, spheres, dt_s);
+                let candidate = Next {
+                    state,
+                    jerk_m_s3: jerk,
+                    clearance,
+                    escaping: true,
+                };
+                if clearance.rule_m >= 0.0 {
+                    return candidate;
+                }
+                if clearance.rule_m > best.clearance.rule_m || !best.escaping {
+                    best = candidate;
+                }
             }
         }
         best
@@ -558,8 +579,17 @@ impl LiveController {
             LiveMode::Live => self.goal,
             LiveMode::Locked => self.locked.or(self.goal),
         };
+        // The framed point where the subjects will be, and how it moves.
+        let aim_scene = self.predicted_scene(template, tracks, self.params.aim_lead_s);
+        let (framed_m, framed_m_s) = self.framed_point(&aim_scene, tracks, library);
+        let orbit = Orbit {
+            pivot_m: framed_m,
+            pivot_m_s: framed_m_s,
+            max_bearing_rate_rad_s: self.params.bearing_rate_share
+                * self.profile.cinematic.max_camera_yaw_rate_rad_s,
+        };
         let spheres = self.spheres(template, tracks);
-        let chosen = self.safe_next(followed.as_ref(), &spheres, dt_s);
+        let chosen = self.safe_next(followed.as_ref(), &orbit, &spheres, dt_s);
         let (next, jerk) = (self.above_floor(chosen.state), chosen.jerk_m_s3);
         let stop_clearance_m = chosen.clearance.rule_m;
         if chosen.clearance.strict_m < 0.0 {
@@ -574,15 +604,10 @@ impl LiveController {
         }
         // The view: aimed from where the camera will be, at the framed point where the
         // subjects will be, or along the pose's own view.
-        let aim_scene = self.predicted_scene(template, tracks, self.params.aim_lead_s);
         let target = followed.map_or((0.5, 1.0 / 3.0), |g| g.target);
         let fov_goal = followed.map_or(self.fov_rad, |g| g.fov_rad);
         let zoom_step = self.params.max_zoom_rate_rad_s * dt_s;
         self.fov_rad += (fov_goal - self.fov_rad).clamp(-zoom_step, zoom_step);
-        let framed_m = match self.framed_subject(library) {
-            Some(p) => aim_scene.subjects[p].position_m,
-            None => 0.5 * (aim_scene.subjects[0].position_m + aim_scene.subjects[1].position_m),
-        };
         // Aimed from where the vehicle is (as it reports), else from the setpoint: a vehicle
         // that lags keeps the framed point at its target all the same.
         let (from_m, from_m_s) = vehicle.unwrap_or((next.position_m, next.velocity_m_s));
@@ -680,6 +705,27 @@ impl LiveController {
             },
             goal_m: followed.map(|g| g.look_from_m),
             stop_clearance_m,
+        }
+    }
+
+    /// The framed point in `aim_scene` (the subjects as the aim takes them) and its velocity
+    /// (as far as its subjects walk).
+    fn framed_point(
+        &self,
+        aim_scene: &Scene,
+        tracks: &[SubjectTrack; 2],
+        library: &ShotLibrary,
+    ) -> (Vec3, Vec3) {
+        let led = |i: usize| {
+            let share = self.anchors.map_or(0.0, |a| a[i].motion_share);
+            tracks[i].velocity_m_s * share
+        };
+        match self.framed_subject(library) {
+            Some(p) => (aim_scene.subjects[p].position_m, led(p)),
+            None => (
+                0.5 * (aim_scene.subjects[0].position_m + aim_scene.subjects[1].position_m),
+                0.5 * (led(0) + led(1)),
+            ),
         }
     }
 

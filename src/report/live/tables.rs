@@ -83,7 +83,7 @@ pub fn markdown(report: &LiveReport) -> String {
 /// The CSV columns of a run.
 pub const CSV_HEADER: &str = "t_s,status,framing_error,heads,target_heads,size_error,\
 clearance_m,jerk_m_s3,yaw_rate_rad_s,step_us,vehicle_x_m,vehicle_y_m,vehicle_z_m,yaw_rad,\
-gimbal_pitch_rad,a_x_m,a_y_m,a_z_m,b_x_m,b_y_m,b_z_m";
+gimbal_pitch_rad,a_x_m,a_y_m,a_z_m,b_x_m,b_y_m,b_z_m,commanded_yaw_rad,commanded_pitch_rad";
 
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| format!("{v:.6}"))
@@ -120,6 +120,11 @@ pub fn run_csv(run: &Run) -> String {
                 let _ = write!(csv, ",{}", opt(p.map(|p| p[axis])));
             }
         }
+        let _ = write!(
+            csv,
+            ",{:.6},{:.6}",
+            t.commanded.yaw_rad, t.commanded.gimbal_pitch_rad
+        );
         csv.push('\n');
     }
     csv
