@@ -31,7 +31,7 @@
 use std::cell::RefCell;
 
 use cinepilot::core::flight::{Limit, VehicleProfile};
-use cinepilot::core::geometry::Vec3;
+use cinepilot::core::geometry::{Vec3, segment_distance_m};
 use cinepilot::core::model::Scene;
 use cinepilot::core::plan::{PlanSettings, plan_move};
 use cinepilot::core::shots::{ShotLibrary, ShotRequest, ShotType, compose, session_side};
@@ -57,18 +57,6 @@ fn library() -> ShotLibrary {
     load_shot_library(&default_shots_path()).expect("the bundled shot library loads")
 }
 
-/// Distance from `c` to the closest point of the segment `a..b`.
-fn segment_distance(a: &Vec3, b: &Vec3, c: &Vec3) -> f64 {
-    let ab = b - a;
-    let len_sq = ab.norm_squared();
-    let t = if len_sq > 0.0 {
-        ((c - a).dot(&ab) / len_sq).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a + ab * t - c).norm()
-}
-
 /// How far the test's own drift estimate may read below the true clearance: the gap a chord of
 /// the finest walk leaves to the arc, for the largest accelerations and timeouts planned here.
 const DRIFT_TOLERANCE_M: f64 = 1e-5;
@@ -88,7 +76,7 @@ fn drift_clearance(
     (0..chords)
         .map(|k| {
             let (q0, q1) = (at(k as f64 * h), at((k + 1) as f64 * h));
-            segment_distance(&q0, &q1, &subject.position_m) - subject.d_min_m - sag
+            segment_distance_m(&q0, &q1, &subject.position_m) - subject.d_min_m - sag
         })
         .fold(f64::INFINITY, f64::min)
 }
@@ -122,10 +110,10 @@ fn excursion_clearance(
     let abort = {
         let reach_s =
             link.brake_mode_time_constant_s + v.norm() / (2.0 * link.brake_mode_lean_decel_m_s2);
-        segment_distance(&p, &(p + v * reach_s), &subject.position_m) - subject.d_min_m
+        segment_distance_m(&p, &(p + v * reach_s), &subject.position_m) - subject.d_min_m
     };
     drift
-        .min(segment_distance(&q, &rest, &subject.position_m) - subject.d_min_m)
+        .min(segment_distance_m(&q, &rest, &subject.position_m) - subject.d_min_m)
         .min(abort)
 }
 
