@@ -7,7 +7,7 @@
 
 use cinepilot::core::flight::{VehicleProfile, limit_usage};
 use cinepilot::core::framing::{ReportedCamera, framing_error};
-use cinepilot::core::geometry::Vec3;
+use cinepilot::core::geometry::{Side, Vec3};
 use cinepilot::core::handover::{ArrivalPlan, Handover, plan_to_arrival};
 use cinepilot::core::live::safety::MovingSphere;
 use cinepilot::core::live::{LiveController, LiveParams, SubjectTrack, motion_allowance_m};
@@ -103,6 +103,24 @@ fn moving_spheres(scene: &Scene, velocity: &Vec3, params: &LiveParams) -> Vec<Mo
             growth_m_s: params.subject_speed_uncertainty_m_s,
         })
         .collect()
+}
+
+/// The hand-over from a camera moving with the pair walking at `velocity`, past `moving`.
+fn handover<'a>(
+    s: &'a Setup,
+    side: Side,
+    moving: &'a [MovingSphere],
+    params: &LiveParams,
+    velocity: Vec3,
+) -> Handover<'a> {
+    Handover {
+        side,
+        profile: &s.profile,
+        settings: &s.settings,
+        moving,
+        after_stop_s: params.after_stop_s,
+        frame_velocity_m_s: velocity,
+    }
 }
 
 /// Follow the pair walking at `velocity` live (apex) with a vehicle that flies its setpoints
@@ -220,14 +238,7 @@ fn a_move_from_a_live_shot_carries_on_from_the_camera_and_arrives_on_the_predict
     let side = session_side(&planning_now).expect("a side");
     let params = LiveParams::default();
     let moving = moving_spheres(&true_now, &velocity, &params);
-    let handover = Handover {
-        side,
-        profile: &s.profile,
-        settings: &s.settings,
-        moving: &moving,
-        after_stop_s: params.after_stop_s,
-        frame_velocity_m_s: velocity,
-    };
+    let handover = handover(&s, side, &moving, &params, velocity);
     let mut workspace = BlendWorkspace::default();
     for (shot, primary) in [(ShotType::CloseApex, None), (ShotType::ApexAbove, None)] {
         let request = ShotRequest {
@@ -336,14 +347,7 @@ fn calls_from_random_live_shots_are_flown_within_every_limit_and_clear_or_refuse
             let true_now = walked(&s.scene, &velocity, c.call_s);
             let planning_now = planning_scene(&s, &true_now, &velocity, &start.look_from_m);
             let moving = moving_spheres(&true_now, &velocity, &params);
-            let handover = Handover {
-                side,
-                profile: &s.profile,
-                settings: &s.settings,
-                moving: &moving,
-                after_stop_s: params.after_stop_s,
-                frame_velocity_m_s: velocity,
-            };
+            let handover = handover(&s, side, &moving, &params, velocity);
             let (shot, primary) = shots[c.to % shots.len()];
             let request = ShotRequest {
                 shot,

@@ -477,11 +477,13 @@ impl LiveController {
         );
         let blends = std::iter::once(soft).chain(ESCAPE_BLENDS.into_iter().filter(|&b| b > soft));
         // Each blend is tried with the bearing rate held (the aim keeps the placement) and,
-        // where that fails the rule, free (safety first).
+        // where that fails the rule and the hold binds, free (safety first).
         for blend in blends {
             let jerk = nominal_jerk * (1.0 - blend) + escape_jerk * blend;
-            for held in [Some(orbit), None] {
-                let state = advance(&self.motion, &jerk, dt_s, &escape, held);
+            let held = advance(&self.motion, &jerk, dt_s, &escape, Some(orbit));
+            let free = advance(&self.motion, &jerk, dt_s, &escape, None);
+            let tried = [Some(held), (free != held).then_some(free)];
+            for state in tried.into_iter().flatten() {
                 let clearance = self.clearance_of(&state, spheres, dt_s);
                 let candidate = Next {
                     state,
