@@ -32,6 +32,8 @@ struct Outcome {
     framing: FramingSummary,
     min_clearance_m: f64,
     holds: usize,
+    /// The tightest crop flown: the least share of the sensor's width kept.
+    min_resolution: f64,
 }
 
 fn library() -> ShotLibrary {
@@ -104,6 +106,8 @@ fn fly_live(
     let mut errors = Vec::new();
     let mut min_clearance_m = f64::INFINITY;
     let mut holds = 0;
+    let mut min_resolution = f64::INFINITY;
+    let tan_half_max = (0.5 * scene.camera.fov_max_rad).tan();
     let ticks = (seconds / DT_S).round() as usize;
     for k in 1..=ticks {
         let t = k as f64 * DT_S;
@@ -118,6 +122,7 @@ fn fly_live(
         if matches!(tick.status, LiveStatus::Hold(_)) {
             holds += 1;
         }
+        min_resolution = min_resolution.min((0.5 * tick.framing.fov_rad).tan() / tan_half_max);
         let camera = ReportedCamera {
             position_m: tick.sample.look_from_m,
             yaw_rad: tick.sample.yaw_rad,
@@ -134,6 +139,7 @@ fn fly_live(
         framing: FramingSummary::of(&errors).expect("ticks"),
         min_clearance_m,
         holds,
+        min_resolution,
     }
 }
 
@@ -232,13 +238,26 @@ fn every_script_keeps_the_camera_out_of_the_true_spheres() {
             let seconds = script.duration_s(&scene, first_pose(&scene, shot)) + 2.0;
             let out = fly_live(&scene, shot, scripted(&scene, shot, script), seconds);
             eprintln!(
-                "{script} {shot:?}: framing rms {:.4} p95 {:.4}, clearance {:.2} m, holds {}",
-                out.framing.rms, out.framing.p95, out.min_clearance_m, out.holds
+                "{script} {shot:?}: framing rms {:.4} p95 {:.4}, clearance {:.2} m, holds {}, \
+                 crop {:.2}",
+                out.framing.rms,
+                out.framing.p95,
+                out.min_clearance_m,
+                out.holds,
+                out.min_resolution
             );
             assert!(
                 out.min_clearance_m >= 0.0,
                 "{script} {shot:?}: clearance {}",
                 out.min_clearance_m
+            );
+            // Held back from people walking at it, the shot once cropped to a fifth of the
+            // sensor's width (the close apex of walk-together); the size gives instead.
+            let floor = LiveParams::default().min_resolution;
+            assert!(
+                out.min_resolution >= floor - 1e-6,
+                "{script} {shot:?}: cropped to {:.2} of the width",
+                out.min_resolution
             );
         }
     }

@@ -9,9 +9,17 @@
 //! Heading: a Piksi has no usable magnetometer on a helmet or next to motors, so yaw is not
 //! observable from the IMU alone. It comes either from a configured bearing (the subject faces a
 //! known direction when tracking starts) or from motion (while the tracker moves faster than a
-//! walking threshold, the course over ground is taken as the facing direction); between such
-//! references the gyro carries it. Until one of them has been seen the heading is unknown and the
-//! gaze is not published. Pure: time steps and references are arguments.
+//! walking threshold, the course over ground is taken as the facing direction). With a gyro the
+//! gyro carries the heading (a turn shows at once, without lag) and a reference only corrects its
+//! drift: slowly ([`AttitudeGains::heading_rate_per_s`]) and only while it agrees with the gyro's
+//! heading within [`AttitudeGains::heading_gate_rad`] (a walker looking aside, or at a partner
+//! while circling, is not turned toward the path). Without a gyro the reference is the heading.
+//! Until one reference has been seen the heading is unknown and the gaze is not published.
+//!
+//! Gyro bias: learnt only at rest, which is the gyro under [`AttitudeGains::rest_rate_rad_s`]
+//! and the accelerometer at g for [`AttitudeGains::rest_hold_s`] in a row; a slow turn on the
+//! spot is not rest (learning it as bias would carry the turn on as drift).
+//! Pure: time steps and references are arguments.
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
@@ -31,8 +39,12 @@ pub struct AttitudeGains {
     pub bias_rate_per_s: f64,
     /// At rest means: gyro minus bias under this, rad/s, and accelerometer within tolerance.
     pub rest_rate_rad_s: f64,
-    /// Rate at which the heading follows a reference, 1/s.
+    /// ... for this long without a break before the bias is learnt, seconds.
+    pub rest_hold_s: f64,
+    /// Rate at which a gyro-carried heading follows a reference, 1/s (drift correction).
     pub heading_rate_per_s: f64,
+    /// A reference further than this from a gyro-carried heading is not used, radians.
+    pub heading_gate_rad: f64,
 }
 
 impl Default for AttitudeGains {
@@ -41,8 +53,14 @@ impl Default for AttitudeGains {
             gravity_gain: 2.0,
             gravity_tolerance: 0.1,
             bias_rate_per_s: 0.5,
-            rest_rate_rad_s: 3f64.to_radians(),
-            heading_rate_per_s: 1.0,
+            // The BMI160's bias is a fraction of a degree per second; a person's slow turn on
+            // the spot is several.
+            rest_rate_rad_s: 1f64.to_radians(),
+            rest_hold_s: 0.5,
+            // The gyro's drift is slow: a 10 s time constant holds a 0.3 deg/s bias to a
+            // few degrees while a walker's look aside barely moves the heading.
+            heading_rate_per_s: 0.1,
+            heading_gate_rad: 30f64.to_radians(),
         }
     }
 }
@@ -56,6 +74,10 @@ pub struct AttitudeFilter {
     pub heading_known: bool,
     pub gains: AttitudeGains,
     initialised: bool,
+    /// Whether a gyro carries the attitude (false for [`AttitudeFilter::assume_level`]).
+    has_gyro: bool,
+    /// How long the tracker has been at rest without a break, seconds.
+    rest_s: f64,
 }
 
 impl AttitudeFilter {
@@ -66,6 +88,8 @@ impl AttitudeFilter {
             heading_known: false,
             gains,
             initialised: false,
+            has_gyro: false,
+            rest_s: 0.0,
         }
     }
 
@@ -93,6 +117,7 @@ impl AttitudeFilter {
             if gravity_ok {
                 self.attitude = level_from_accel(accel_m_s2);
                 self.initialised = true;
+                self.has_gyro = true;
             }
             return;
         }
@@ -106,10 +131,15 @@ impl AttitudeFilter {
             let expected = self.attitude.inverse() * Vector3::z();
             let measured = accel_m_s2 / accel_norm;
             correction = measured.cross(&expected) * self.gains.gravity_gain;
-            if rate.norm() < self.gains.rest_rate_rad_s {
+        }
+        if gravity_ok && rate.norm() < self.gains.rest_rate_rad_s {
+            self.rest_s += dt_s;
+            if self.rest_s >= self.gains.rest_hold_s {
                 let k = (self.gains.bias_rate_per_s * dt_s).min(1.0);
                 self.gyro_bias_rad_s += (gyro_rad_s - self.gyro_bias_rad_s) * k;
             }
+        } else {
+            self.rest_s = 0.0;
         }
         let omega = rate + correction;
         self.attitude *= UnitQuaternion::from_scaled_axis(omega * dt_s);
@@ -123,21 +153,38 @@ impl AttitudeFilter {
         (x.x.hypot(x.y) > 1e-6).then(|| x.y.atan2(x.x))
     }
 
-    /// Pull the heading toward `yaw_rad` (ENU yaw of the body x axis): at once when the heading
-    /// is still unknown, else at the heading rate over `dt_s`.
-    pub fn reference_heading(&mut self, yaw_rad: f64, dt_s: f64) {
+    /// Set the heading to `yaw_rad` (ENU yaw of the body x axis) at once: a configured bearing.
+    pub fn set_heading(&mut self, yaw_rad: f64) {
+        self.turn_heading_toward(yaw_rad, 1.0);
+    }
+
+    /// A heading reference over `dt_s` (the course over ground): the heading itself without a
+    /// gyro or while the heading is unknown; else a drift correction at the heading rate, used
+    /// only within the gate. Whether it was used.
+    pub fn reference_heading(&mut self, yaw_rad: f64, dt_s: f64) -> bool {
+        if !self.heading_known || !self.has_gyro {
+            return self.turn_heading_toward(yaw_rad, 1.0);
+        }
         let Some(current) = self.yaw_rad() else {
-            return;
+            return false;
+        };
+        if wrap_pi(yaw_rad - current).abs() > self.gains.heading_gate_rad {
+            return false;
+        }
+        let fraction = (self.gains.heading_rate_per_s * dt_s).clamp(0.0, 1.0);
+        self.turn_heading_toward(yaw_rad, fraction)
+    }
+
+    /// Turn the heading by `fraction` of the way to `yaw_rad`; false where x is vertical.
+    fn turn_heading_toward(&mut self, yaw_rad: f64, fraction: f64) -> bool {
+        let Some(current) = self.yaw_rad() else {
+            return false;
         };
         let error = wrap_pi(yaw_rad - current);
-        let fraction = if self.heading_known {
-            (self.gains.heading_rate_per_s * dt_s).clamp(0.0, 1.0)
-        } else {
-            1.0
-        };
         let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), error * fraction);
         self.attitude = turn * self.attitude;
         self.heading_known = true;
+        true
     }
 
     /// The gaze (body x axis in ENU), when the heading is known.
@@ -199,13 +246,48 @@ mod tests {
         let bias = Vec3::new(0.004, -0.003, 0.006);
         let mut filter = AttitudeFilter::new(AttitudeGains::default());
         filter.update(0.01, &bias, &at_rest(&truth));
-        filter.reference_heading(0.7, 0.0);
+        filter.set_heading(0.7);
         for _ in 0..3000 {
             filter.update(0.01, &bias, &at_rest(&truth));
         }
+        // The tilt (the up direction in the body) is observable and recovered; the heading drifts by the bias until it is
+        // learnt (the rest hold, then the learning's time constant), and no more.
+        let down = |q: &UnitQuaternion<f64>| q.inverse() * Vector3::z();
+        let tilt_error = down(&filter.attitude).angle(&down(&truth));
+        assert!(tilt_error < 1e-3, "tilt error {tilt_error} rad");
+        let gains = AttitudeGains::default();
+        let drift_bound = bias.norm() * (gains.rest_hold_s + 1.0 / gains.bias_rate_per_s);
         let error = (filter.attitude.inverse() * truth).angle();
-        assert!(error < 0.01, "attitude error {error} rad");
+        assert!(
+            error < drift_bound,
+            "attitude error {error} rad, bound {drift_bound}"
+        );
         assert!((filter.gyro_bias_rad_s - bias).norm() < 2e-4);
+    }
+
+    #[test]
+    fn a_slow_turn_on_the_spot_is_not_learnt_as_gyro_bias() {
+        // Turning 10 degrees at 3.3 deg/s (a person turning to the camera) used to count as
+        // rest: the bias took the turn and the heading drifted on at a degree per second.
+        let level = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+        let mut filter = AttitudeFilter::new(AttitudeGains::default());
+        filter.update(0.01, &Vec3::zeros(), &at_rest(&level));
+        filter.set_heading(0.0);
+        let mut truth = level;
+        let turn_rad_s = 3.3f64.to_radians();
+        for k in 0..1500 {
+            let t_s = k as f64 * 0.01;
+            let rate = if (2.0..5.0).contains(&t_s) {
+                Vec3::new(0.0, 0.0, turn_rad_s)
+            } else {
+                Vec3::zeros()
+            };
+            truth *= UnitQuaternion::from_scaled_axis(rate * 0.01);
+            filter.update(0.01, &rate, &at_rest(&truth));
+        }
+        let error = (filter.attitude.inverse() * truth).angle().to_degrees();
+        assert!(error < 0.2, "{error} degrees off after 10 s standing");
+        assert!(filter.gyro_bias_rad_s.norm() < 1e-4);
     }
 
     #[test]
@@ -213,7 +295,7 @@ mod tests {
         let level = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
         let mut filter = AttitudeFilter::new(AttitudeGains::default());
         filter.update(0.01, &Vec3::zeros(), &at_rest(&level));
-        filter.reference_heading(0.0, 0.0);
+        filter.set_heading(0.0);
         // Body z is down: a positive yaw rate about body z turns the gaze clockwise (toward south).
         let mut truth = level;
         let rate = Vec3::new(0.0, 0.0, 0.5);
@@ -223,7 +305,13 @@ mod tests {
         }
         let yaw = filter.yaw_rad().expect("level");
         assert!((yaw + 0.5).abs() < 1e-3, "yaw {yaw}");
-        filter.reference_heading(1.0, 10.0);
+        // A reference within the gate pulls it all the way over a long enough time.
+        filter.reference_heading(-0.3, 100.0);
+        assert!((filter.yaw_rad().unwrap() + 0.3).abs() < 1e-9);
+        // One beyond the gate is a look aside, not drift: the gyro's heading stands.
+        assert!(!filter.reference_heading(1.0, 100.0));
+        assert!((filter.yaw_rad().unwrap() + 0.3).abs() < 1e-9);
+        filter.set_heading(1.0);
         assert!((filter.yaw_rad().unwrap() - 1.0).abs() < 1e-9);
         assert!(wrap_pi(3.0 * std::f64::consts::PI).abs() - std::f64::consts::PI < 1e-12);
     }

@@ -164,7 +164,8 @@ impl SubjectTrackers {
             settings.lever_arm_m = piksi.lever_arm_m;
             // The tracker's yaw is ENU (counter-clockwise from east).
             settings.initial_yaw_rad = Some(std::f64::consts::FRAC_PI_2 - motion.start_heading_rad);
-            settings.heading_from_motion = false;
+            // The heading from motion stays on, as a field file's default: the gyro carries the
+            // heading and walking corrects its drift.
             let source =
                 Source::parse(&format!("udp://127.0.0.1:{port}")).map_err(std::io::Error::other)?;
             specs.push(TrackerSpec { settings, source });

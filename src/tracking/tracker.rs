@@ -253,7 +253,7 @@ impl Tracker {
             && !self.attitude.heading_known
             && let Some(yaw) = self.settings.initial_yaw_rad
         {
-            self.attitude.reference_heading(yaw, 0.0);
+            self.attitude.set_heading(yaw);
         }
     }
 
@@ -407,7 +407,7 @@ impl Tracker {
             && let Some(yaw) = self.settings.initial_yaw_rad
         {
             self.attitude.assume_level();
-            self.attitude.reference_heading(yaw, 0.0);
+            self.attitude.set_heading(yaw);
         }
         self.attitude
             .is_initialised()

@@ -53,6 +53,11 @@ pub struct LiveParams {
     pub aim_bandwidth_rad_s: f64,
     /// How fast the crop may zoom, rad/s of horizontal field of view.
     pub max_zoom_rate_rad_s: f64,
+    /// The tightest crop a live shot takes: the linear share of the sensor's width kept. Where
+    /// the composition would crop tighter (the camera held back from walking subjects), the
+    /// lens stays this wide and the size gives: the footage keeps its resolution, and an aim
+    /// error of a degree stays a small part of the frame.
+    pub min_resolution: f64,
     /// How much faster than its filtered velocity a walking subject may move, m/s: its sphere
     /// grows by this much per second of the prediction (by its motion share: not at all for
     /// one who stands).
@@ -87,6 +92,8 @@ impl Default for LiveParams {
             max_angular_acceleration_rad_s2: 60f64.to_radians(),
             aim_bandwidth_rad_s: 4.0,
             max_zoom_rate_rad_s: 10f64.to_radians(),
+            // Half the width: where DESIGN section 4 warns that the footage loses too much.
+            min_resolution: 0.5,
             subject_speed_uncertainty_m_s: 0.1,
             after_stop_s: 1.0,
             escape_margin_m: 1.0,
@@ -150,6 +157,12 @@ impl LiveParams {
             if !(value >= 0.0 && value.is_finite()) {
                 return Err((name, format!("{value} is not zero or more")));
             }
+        }
+        if !(self.min_resolution > 0.0 && self.min_resolution <= 1.0) {
+            return Err((
+                "live.min_resolution",
+                format!("{} is not in (0, 1]", self.min_resolution),
+            ));
         }
         if !(self.bearing_rate_share > 0.0 && self.bearing_rate_share <= 1.0) {
             return Err((

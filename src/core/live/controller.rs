@@ -607,7 +607,11 @@ impl LiveController {
         // The view: aimed from where the camera will be, at the framed point where the
         // subjects will be, or along the pose's own view.
         let target = followed.map_or((0.5, 1.0 / 3.0), |g| g.target);
-        let fov_goal = followed.map_or(self.fov_rad, |g| g.fov_rad);
+        let widest_crop_rad =
+            2.0 * (self.params.min_resolution * (0.5 * template.camera.fov_max_rad).tan()).atan();
+        let composed_fov_rad = followed.map_or(self.fov_rad, |g| g.fov_rad);
+        let fov_goal = composed_fov_rad.max(widest_crop_rad.min(template.camera.fov_max_rad));
+        let crop_yields = fov_goal > composed_fov_rad + 1e-9;
         let zoom_step = self.params.max_zoom_rate_rad_s * dt_s;
         self.fov_rad += (fov_goal - self.fov_rad).clamp(-zoom_step, zoom_step);
         // Aimed from where the vehicle is (as it reports), else from the setpoint: a vehicle
@@ -669,9 +673,10 @@ impl LiveController {
         );
         if status == LiveStatus::Keeping {
             let depth_m = (framed_m - next.position_m).norm().max(1.0);
-            let size = followed.is_some_and(|g| {
-                (g.look_from_m - next.position_m).norm() > SIZE_TOLERANCE * depth_m
-            });
+            let size = crop_yields
+                || followed.is_some_and(|g| {
+                    (g.look_from_m - next.position_m).norm() > SIZE_TOLERANCE * depth_m
+                });
             let placement = wrap_rad(yaw_goal - self.yaw.angle_rad).abs() > PLACEMENT_TOLERANCE_RAD
                 || (pitch_goal - self.pitch.angle_rad).abs() > PLACEMENT_TOLERANCE_RAD;
             if size || placement {

@@ -83,7 +83,8 @@ pub fn markdown(report: &LiveReport) -> String {
 /// The CSV columns of a run.
 pub const CSV_HEADER: &str = "t_s,status,framing_error,heads,target_heads,size_error,\
 clearance_m,jerk_m_s3,yaw_rate_rad_s,step_us,vehicle_x_m,vehicle_y_m,vehicle_z_m,yaw_rad,\
-gimbal_pitch_rad,a_x_m,a_y_m,a_z_m,b_x_m,b_y_m,b_z_m,commanded_yaw_rad,commanded_pitch_rad";
+gimbal_pitch_rad,a_x_m,a_y_m,a_z_m,b_x_m,b_y_m,b_z_m,commanded_yaw_rad,commanded_pitch_rad,\
+framed,target_x,target_y,fov_rad";
 
 fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| format!("{v:.6}"))
@@ -120,10 +121,17 @@ pub fn run_csv(run: &Run) -> String {
                 let _ = write!(csv, ",{}", opt(p.map(|p| p[axis])));
             }
         }
+        // The framing the tick aimed for: the framed subject (`a`, `b`, or `mid` for the
+        // midpoint), its place on the frame and the lens.
+        let framed = t.framed.map_or("mid", |p| if p == 0 { "a" } else { "b" });
         let _ = write!(
             csv,
-            ",{:.6},{:.6}",
-            t.commanded.yaw_rad, t.commanded.gimbal_pitch_rad
+            ",{:.6},{:.6},{framed},{:.5},{:.5},{:.6}",
+            t.commanded.yaw_rad,
+            t.commanded.gimbal_pitch_rad,
+            t.framing.target_x,
+            t.framing.target_y,
+            t.framing.fov_rad
         );
         csv.push('\n');
     }

@@ -75,6 +75,8 @@ pub struct SimulatedTracker {
     sim: SimPiksi,
     framer: Framer,
     tracker: Tracker,
+    /// The receiver's IMU messages are not sent (a Piksi without its IMU output).
+    without_imu: bool,
 }
 
 impl SimulatedTracker {
@@ -89,7 +91,19 @@ impl SimulatedTracker {
             sim: SimPiksi::new(config),
             framer: Framer::new(),
             tracker: Tracker::new(settings),
+            without_imu: false,
         }
+    }
+
+    /// The same receiver with its IMU output off: MSG_IMU_RAW and MSG_IMU_AUX are not sent.
+    pub fn without_imu(mut self) -> Self {
+        self.without_imu = true;
+        self
+    }
+
+    /// Start the wearer's path motion at `t_s` (or now, if later).
+    pub fn start_path(&mut self, t_s: f64) -> Result<bool, SimError> {
+        self.sim.start_path(t_s)
     }
 
     pub fn sim(&self) -> &SimPiksi {
@@ -121,6 +135,9 @@ impl SimulatedTracker {
         let start_tow_ms = self.sim.config().start_tow_ms;
         let mut estimates = Vec::new();
         for (_, msg) in self.sim.advance_to(t_s) {
+            if self.without_imu && matches!(msg, Sbp::MsgImuRaw(_) | Sbp::MsgImuAux(_)) {
+                continue;
+            }
             self.feed(&msg, start_tow_ms, &mut estimates);
         }
         estimates
