@@ -8,21 +8,19 @@
 //! CRC fails is counted as bad and skipped whole; bytes where no frame starts are skipped until
 //! the next timestamped frame.
 
-use std::fs::File;
-use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::io;
+use std::path::Path;
+use std::time::{SystemTime, UNIX_EPOCH};
 
 use crate::link::frame::{Checked, Frame, check};
+use crate::record::RecordWriter;
+use crate::record::folder::utc_stamp;
 
 const TIMESTAMP_LEN: usize = 8;
-const FLUSH_EVERY: Duration = Duration::from_secs(1);
 
-/// Appends frames to a session's `.tlog`.
+/// Appends frames to a session's `.tlog` (a [`RecordWriter`]: flushed at least once a second).
 pub struct TlogWriter {
-    path: PathBuf,
-    out: BufWriter<File>,
-    last_flush: Instant,
+    out: RecordWriter,
     pub frames: u64,
 }
 
@@ -44,15 +42,13 @@ impl TlogWriter {
 
     pub fn create(path: &Path) -> io::Result<Self> {
         Ok(Self {
-            path: path.to_owned(),
-            out: BufWriter::new(File::create(path)?),
-            last_flush: Instant::now(),
+            out: RecordWriter::create(path)?,
             frames: 0,
         })
     }
 
     pub fn path(&self) -> &Path {
-        &self.path
+        self.out.path()
     }
 
     /// Record one frame with the current time.
@@ -65,51 +61,27 @@ impl TlogWriter {
     }
 
     pub fn write_frame_at(&mut self, unix_us: u64, frame_bytes: &[u8]) -> io::Result<()> {
-        self.out.write_all(&unix_us.to_be_bytes())?;
-        self.out.write_all(frame_bytes)?;
+        let mut record = Vec::with_capacity(TIMESTAMP_LEN + frame_bytes.len());
+        record.extend_from_slice(&unix_us.to_be_bytes());
+        record.extend_from_slice(frame_bytes);
+        self.out.write(&record)?;
         self.frames += 1;
-        self.tick()
+        Ok(())
     }
 
     /// Flush if a second has passed since the last flush.
     pub fn tick(&mut self) -> io::Result<()> {
-        if self.last_flush.elapsed() >= FLUSH_EVERY {
-            self.flush()?;
-        }
-        Ok(())
+        self.out.tick()
     }
 
     pub fn flush(&mut self) -> io::Result<()> {
-        self.last_flush = Instant::now();
         self.out.flush()
     }
-}
 
-impl Drop for TlogWriter {
-    fn drop(&mut self) {
-        let _ = self.out.flush();
+    /// The first write error the log met, naming it.
+    pub fn error(&self) -> Option<&str> {
+        self.out.error()
     }
-}
-
-/// `YYYYMMDD-HHMMSS` of a Unix time, UTC (civil-from-days, Howard Hinnant's algorithm).
-pub fn utc_stamp(unix_s: u64) -> String {
-    let days = (unix_s / 86_400) as i64;
-    let secs = unix_s % 86_400;
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let day = doy - (153 * mp + 2) / 5 + 1;
-    let month = if mp < 10 { mp + 3 } else { mp - 9 };
-    let year = yoe + era * 400 + i64::from(month <= 2);
-    format!(
-        "{year:04}{month:02}{day:02}-{:02}{:02}{:02}",
-        secs / 3600,
-        secs / 60 % 60,
-        secs % 60
-    )
 }
 
 /// One record of a log.
@@ -172,17 +144,4 @@ fn frame_len(bytes: &[u8]) -> Option<usize> {
         _ => return None,
     };
     (bytes.len() >= len).then_some(len)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn utc_stamps_are_civil_dates() {
-        assert_eq!(utc_stamp(0), "19700101-000000");
-        // 2026-12-14 21:06:23 UTC.
-        assert_eq!(utc_stamp(1_797_282_383), "20261214-210623");
-        assert_eq!(utc_stamp(951_782_400), "20000229-000000");
-    }
 }

@@ -22,6 +22,7 @@ use arc_swap::ArcSwap;
 use crossbeam_channel::Receiver;
 use sbp::Sbp;
 
+use crate::record::{RecordWriter, SessionFolder};
 use crate::tracking::decode::{Framer, StreamStats, type_name};
 use crate::tracking::events::{Delivery, EVENTS_KEPT, EventSender, TrackingEvent};
 use crate::tracking::fix::FixMode;
@@ -140,6 +141,18 @@ impl TrackingHub {
         waker: Option<Waker>,
         delivery: Delivery,
     ) -> std::io::Result<Self> {
+        Self::start_recording(specs, waker, delivery, None)
+    }
+
+    /// Start as [`TrackingHub::start_with`], each tracker's bytes also recorded as received
+    /// into `folder`'s `trackers/NAME.sbp` (flushed at least once a second). A recording that
+    /// cannot be written is said once, as a note of its tracker; the tracking goes on.
+    pub fn start_recording(
+        specs: Vec<TrackerSpec>,
+        waker: Option<Waker>,
+        delivery: Delivery,
+        folder: Option<&SessionFolder>,
+    ) -> std::io::Result<Self> {
         let (sender, events) = crossbeam_channel::bounded(EVENTS_KEPT);
         let dropped = Arc::new(AtomicU64::new(0));
         let stop = Arc::new(AtomicBool::new(false));
@@ -148,7 +161,13 @@ impl TrackingHub {
         for spec in specs {
             let slot = Arc::new(ArcSwap::from_pointee(TrackerSnapshot::new(&spec)));
             snapshots.push(slot.clone());
+            let recorder = match folder {
+                Some(f) => Some(RecordWriter::create(&f.tracker_path(&spec.settings.name))?),
+                None => None,
+            };
             let mut worker = Worker {
+                recorder,
+                record_error_said: false,
                 snapshot: TrackerSnapshot::new(&spec),
                 tracker: Tracker::new(spec.settings.clone()),
                 spec,
@@ -251,6 +270,9 @@ struct RateWindow {
 
 /// One tracker's thread.
 struct Worker {
+    /// The raw recording of the bytes received, when the session keeps one.
+    recorder: Option<RecordWriter>,
+    record_error_said: bool,
     spec: TrackerSpec,
     tracker: Tracker,
     snapshot: TrackerSnapshot,
@@ -330,6 +352,7 @@ impl Worker {
                 Ok(0) => return "the connection closed".into(),
                 Ok(n) => {
                     last_bytes_at = Instant::now();
+                    self.record(&buffer[..n]);
                     framer.push(&buffer[..n]);
                     while let Some(msg) = framer.next_message() {
                         if let Some(pacer) = pacer.as_mut() {
@@ -341,6 +364,7 @@ impl Worker {
                     self.snapshot.bytes = framer.bytes;
                 }
                 Err(e) if is_timeout(&e) => {
+                    self.record(&[]);
                     if self.tracker.has_open_epoch()
                         && last_bytes_at.elapsed().as_secs_f64() >= EPOCH_SILENCE_S
                     {
@@ -350,6 +374,27 @@ impl Worker {
                 Err(e) => return e.to_string(),
             }
             self.watch_health();
+        }
+    }
+
+    /// Append `bytes` to the raw recording (nothing: just let it flush on time); its first
+    /// error becomes a note.
+    fn record(&mut self, bytes: &[u8]) {
+        let Some(recorder) = self.recorder.as_mut() else {
+            return;
+        };
+        let written = if bytes.is_empty() {
+            recorder.tick()
+        } else {
+            recorder.write(bytes)
+        };
+        if written.is_err() && !self.record_error_said {
+            self.record_error_said = true;
+            let text = recorder
+                .error()
+                .unwrap_or("cannot write the recording")
+                .to_string();
+            self.note(format!("recording lost: {text}"));
         }
     }
 

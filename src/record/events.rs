@@ -1,0 +1,129 @@
+//! [`EventLog`]: the session's event log, one JSON object per line (`events.jsonl`), written by
+//! any thread: `{"t_unix_s": 1798000000.123, "t_s": 12.5, "event": "KIND", ...fields}` with
+//! `t_s` the seconds since the log was opened. Kinds name what happened (`connected`,
+//! `preview`, `fly`, `abort`, `guard`, `warning`, `tracker_fix`, `link_lost`, ...); the fields are
+//! the event's own. A ticker thread flushes what was written within half a second, so a crash
+//! loses at most the last second; the first write error is kept for the director to see.
+
+use std::io;
+use std::path::Path;
+use std::sync::{Arc, Mutex, Weak};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use serde_json::{Map, Value};
+
+use super::writer::RecordWriter;
+
+/// How often the ticker flushes what was written.
+const TICK: Duration = Duration::from_millis(500);
+
+/// A shared handle on one session's event log.
+#[derive(Clone, Debug)]
+pub struct EventLog {
+    inner: Arc<Mutex<RecordWriter>>,
+    opened: Instant,
+}
+
+impl EventLog {
+    /// Create the log at `path` and start its ticker (which ends when the last handle drops).
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let inner = Arc::new(Mutex::new(RecordWriter::create(path)?));
+        let weak: Weak<Mutex<RecordWriter>> = Arc::downgrade(&inner);
+        std::thread::Builder::new()
+            .name("event-log".into())
+            .spawn(move || {
+                while let Some(writer) = weak.upgrade() {
+                    if let Ok(mut w) = writer.lock() {
+                        let _ = w.flush_pending();
+                    }
+                    drop(writer);
+                    std::thread::sleep(TICK);
+                }
+            })?;
+        Ok(Self {
+            inner,
+            opened: Instant::now(),
+        })
+    }
+
+    /// Log `event` with `fields` (an object's members; anything else goes under `"value"`).
+    /// A write error is kept (see [`EventLog::error`]) and returned.
+    pub fn log(&self, event: &str, fields: Value) -> io::Result<()> {
+        let unix_s = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .unwrap_or_default()
+            .as_secs_f64();
+        let mut line = Map::new();
+        line.insert("t_unix_s".into(), Value::from(round_ms(unix_s)));
+        line.insert(
+            "t_s".into(),
+            Value::from(round_ms(self.opened.elapsed().as_secs_f64())),
+        );
+        line.insert("event".into(), Value::from(event));
+        match fields {
+            Value::Object(members) => line.extend(members),
+            Value::Null => {}
+            other => {
+                line.insert("value".into(), other);
+            }
+        }
+        let mut text = Value::Object(line).to_string();
+        text.push('\n');
+        self.writer().write(text.as_bytes())
+    }
+
+    /// The first write error of the log, naming its file.
+    pub fn error(&self) -> Option<String> {
+        self.writer().error().map(str::to_owned)
+    }
+
+    pub fn flush(&self) -> io::Result<()> {
+        self.writer().flush()
+    }
+
+    fn writer(&self) -> std::sync::MutexGuard<'_, RecordWriter> {
+        // A thread that panicked while logging leaves a usable writer: keep logging.
+        self.inner
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
+
+fn round_ms(s: f64) -> f64 {
+    (s * 1000.0).round() / 1000.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn lines_are_json_objects_with_their_times_and_reach_the_disk_unflushed() {
+        let dir = std::env::temp_dir().join(format!("cinepilot-events-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = dir.join("events.jsonl");
+        let log = EventLog::create(&path).unwrap();
+        log.log("preview", json!({"shot": "apex", "duration_s": 6.5}))
+            .unwrap();
+        let other = log.clone();
+        std::thread::spawn(move || other.log("abort", json!(null)).unwrap())
+            .join()
+            .unwrap();
+        // Nobody flushes: the ticker does, within half a second.
+        std::thread::sleep(TICK * 3);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let lines: Vec<Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 2, "{text}");
+        assert_eq!(lines[0]["event"], "preview");
+        assert_eq!(lines[0]["shot"], "apex");
+        assert_eq!(lines[1]["event"], "abort");
+        assert!(lines[0]["t_unix_s"].as_f64().unwrap() > 1.7e9);
+        assert!(lines[1]["t_s"].as_f64().unwrap() >= lines[0]["t_s"].as_f64().unwrap());
+        drop(log);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
