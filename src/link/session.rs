@@ -52,8 +52,10 @@ pub struct SessionSettings {
     pub gcs_system_id: u8,
     pub gcs_component_id: u8,
     pub vehicle: Target,
-    /// Where the session's `.tlog` goes; `None` records nothing.
+    /// Where the session's `.tlog` goes (a new file named by the time); `None` records nothing.
     pub tlog_dir: Option<PathBuf>,
+    /// The session's `.tlog` exactly (a session folder's `vehicle.tlog`); before `tlog_dir`.
+    pub tlog_path: Option<PathBuf>,
     /// MAVLink 2 signing, when the vehicle has been given a key.
     pub signing: Option<Signing>,
 }
@@ -69,6 +71,7 @@ impl SessionSettings {
                 component_id: 1,
             },
             tlog_dir: None,
+            tlog_path: None,
             signing: None,
         }
     }
@@ -211,9 +214,10 @@ impl Session {
     /// Open the link, start the reader and the heartbeat.
     pub fn open(settings: SessionSettings) -> io::Result<Session> {
         let transport = settings.url.open()?;
-        let tlog = match &settings.tlog_dir {
-            Some(dir) => Some(TlogWriter::create_in(dir)?),
-            None => None,
+        let tlog = match (&settings.tlog_path, &settings.tlog_dir) {
+            (Some(path), _) => Some(TlogWriter::create(path)?),
+            (None, Some(dir)) => Some(TlogWriter::create_in(dir)?),
+            (None, None) => None,
         };
         // Bounded: an event nobody reads is dropped, never piled up for the whole session.
         let (sender, events) = crossbeam_channel::bounded(EVENTS_KEPT);

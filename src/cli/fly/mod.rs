@@ -12,6 +12,7 @@
 
 mod interrupt;
 mod live;
+mod record;
 mod scripted;
 mod tally;
 
@@ -40,10 +41,12 @@ use crate::link::{
     LinkError, LinkUrl, Readiness, Session, SessionSettings, SettleTolerance, Stream,
     StreamSettings, TakeOffTimeouts, abort_and_hold, flight_guards, settle,
 };
+use crate::record::{EventLog, SessionFolder};
 use crate::sim::{SceneScript, SoloConfig, SoloServer};
-use crate::tracking::{GeodeticOrigin, TrackingHub};
+use crate::tracking::{Delivery, GeodeticOrigin, TrackingHub};
 use interrupt::Interrupt;
 use live::{LiveFlight, fly_live};
+use record::{FlyRecord, Teed};
 pub use scripted::{LiveWatch, script_camera_m};
 use scripted::{observer_of, scripted_trackers};
 use tally::Tally;
@@ -83,9 +86,14 @@ pub struct FlyArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "base")]
     pub config: Option<PathBuf>,
     /// Where the session's .tlog goes (default: tlogs in the platform's data directory,
-    /// ~/.local/share/cinepilot/tlogs on Linux).
+    /// ~/.local/share/cinepilot/tlogs on Linux; with --session-dir, that folder).
     #[arg(long, value_name = "DIR")]
     pub tlog_dir: Option<PathBuf>,
+    /// Keep the session's record in this folder (made if need be): the .tlog as vehicle.tlog
+    /// (unless --tlog-dir), each tracker's bytes as received (trackers/NAME.sbp) and the event
+    /// log (events.jsonl, every stdout line among its events).
+    #[arg(long, value_name = "DIR")]
+    pub session_dir: Option<PathBuf>,
     /// The first --to is a repositioning move, not filmed: timed by the vehicle's and gimbal's
     /// own yaw and tilt rates instead of the cinematic ones (every other limit, the spheres and
     /// the geofence as for any move). For getting into position after take-off.
@@ -162,6 +170,52 @@ fn fly(
     out: &mut impl Write,
     watch: Option<LiveWatch>,
 ) -> Result<(), CliError> {
+    let record = match &args.session_dir {
+        Some(dir) => Some(
+            SessionFolder::at(dir)
+                .and_then(FlyRecord::open)
+                .map_err(|e| {
+                    CliError::BadInput(format!(
+                        "--session-dir {}: cannot keep the session there: {e}",
+                        dir.display()
+                    ))
+                })?,
+        ),
+        None => None,
+    };
+    let events = record.as_ref().map(|r| r.events.clone());
+    let log = |event: &str, fields: serde_json::Value| {
+        if let Some(events) = &events {
+            let _ = events.log(event, fields);
+        }
+    };
+    log(
+        "session",
+        json!({
+            "command": "fly",
+            "args": std::env::args().skip(1).collect::<Vec<_>>(),
+            "version": env!("CARGO_PKG_VERSION"),
+        }),
+    );
+    let mut teed = Teed::new(out, events.clone());
+    let result = fly_recorded(args, library, &mut teed, watch, record.as_ref());
+    match &result {
+        Ok(()) => log("end", json!({ "ok": true })),
+        Err(e) => log("end", json!({ "ok": false, "error": e.to_string() })),
+    }
+    if let Some(error) = events.as_ref().and_then(EventLog::error) {
+        eprintln!("fly: the session's record is incomplete: {error}");
+    }
+    result
+}
+
+fn fly_recorded(
+    args: &FlyArgs,
+    library: &ShotLibrary,
+    out: &mut impl Write,
+    watch: Option<LiveWatch>,
+    record: Option<&FlyRecord>,
+) -> Result<(), CliError> {
     let scene = load_scene(&args.scene)?;
     let field = args.config.as_deref().map(load_field_config).transpose()?;
     let scripted = match args.script {
@@ -174,9 +228,10 @@ fn fly(
         (None, None) => None,
     };
     let hub = match specs {
-        Some(specs) => Some(Arc::new(TrackingHub::start(specs, None).map_err(|e| {
-            CliError::BadInput(format!("cannot start the trackers: {e}"))
-        })?)),
+        Some(specs) => Some(Arc::new(
+            TrackingHub::start_recording(specs, None, Delivery::Changes, record.map(|r| &r.folder))
+                .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?,
+        )),
         None => None,
     };
     let roles = hub
@@ -184,9 +239,13 @@ fn fly(
         .map_or_else(Vec::new, |h| subjects::tracked_roles(&scene, h));
     if let Some(hub) = &hub {
         // The trackers' fix changes, drop-outs and silences, as they come.
-        hub.forward_events("fly-tracking", |event| {
+        let events = record.map(|r| r.events.clone());
+        hub.forward_events("fly-tracking", move |event| {
             if let Some(line) = event.line() {
                 eprintln!("fly: tracker {line}");
+                if let Some(events) = &events {
+                    let _ = events.log("tracker", json!({ "line": line }));
+                }
             }
         })
         .map_err(|e| CliError::BadInput(format!("cannot start the trackers: {e}")))?;
@@ -255,7 +314,10 @@ fn fly(
         None => LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid connection string"),
     };
     let mut settings = SessionSettings::new(url);
-    settings.tlog_dir = Some(crate::cli::console::tlog_dir(args.tlog_dir.as_ref())?);
+    match (record, &args.tlog_dir) {
+        (Some(r), None) => settings.tlog_path = Some(r.folder.tlog_path()),
+        _ => settings.tlog_dir = Some(crate::cli::console::tlog_dir(args.tlog_dir.as_ref())?),
+    }
     settings.signing = signing;
     let session = Arc::new(
         Session::open(settings)
@@ -279,6 +341,11 @@ fn fly(
     let fail = |e: crate::link::LinkError| CliError::NoSafeResult(e.to_string());
     session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
     eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
+    if let Some(r) = record {
+        let _ = r
+            .events
+            .log("connected", json!({ "tlog": session.tlog_path() }));
+    }
     session.request_telemetry().map_err(fail)?;
     let guid_was_s = session
         .configure_guided_timeout(profile.link.guid_timeout_s)

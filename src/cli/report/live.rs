@@ -96,6 +96,7 @@ fn fly_args(
         base: None,
         config: None,
         tlog_dir: Some(args.out.join("tlogs")),
+        session_dir: None,
         reposition: true,
         signing_key: None,
         require_signed: false,

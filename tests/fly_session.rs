@@ -1,0 +1,77 @@
+//! `cinepilot fly --session-dir DIR` (issue 16's record): the session's folder holds the
+//! `.tlog`, each tracker's bytes as received and the event log with every printed line.
+
+#[path = "support/fly_child.rs"]
+mod fly_child;
+#[path = "support/temp_dir.rs"]
+mod temp_dir;
+
+use cinepilot::link::read_tlog;
+use cinepilot::tracking::decode::Framer;
+use fly_child::Fly;
+use serde_json::Value;
+
+#[test]
+fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
+    let dir = temp_dir::TempDir::new("fly_session", "record");
+    let session = dir.0.join("session");
+    let args: Vec<String> = [
+        "--scene",
+        "assets/scenes/selfie-pair.toml",
+        "--takeoff",
+        "3",
+        "--reposition",
+        "--to",
+        "apex",
+        "--live",
+        "--hold",
+        "3",
+        "--script",
+        "walk-away",
+        "--session-dir",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([session.display().to_string()])
+    .collect();
+    let out = Fly::spawn(&args).output();
+
+    let tlog = std::fs::read(session.join("vehicle.tlog")).expect("the tlog");
+    let (records, counts) = read_tlog(&tlog);
+    assert!(records.len() > 100 && counts.bad == 0, "{counts:?}");
+    for name in ["Maya", "Theo"] {
+        let bytes = std::fs::read(session.join("trackers").join(format!("{name}.sbp")))
+            .unwrap_or_else(|e| panic!("{name}'s recording: {e}"));
+        let mut framer = Framer::new();
+        framer.push(&bytes);
+        let mut messages = 0;
+        while framer.next_message().is_some() {
+            messages += 1;
+        }
+        assert!(messages > 500, "{name}: {messages} messages recorded");
+        assert_eq!(framer.stats.crc_errors, 0, "{name}");
+    }
+    let text = std::fs::read_to_string(session.join("events.jsonl")).expect("the event log");
+    let events: Vec<Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    let kinds: Vec<&str> = events
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds.first(), Some(&"session"), "{kinds:?}");
+    assert!(kinds.contains(&"connected"), "{kinds:?}");
+    assert_eq!(events.last().unwrap()["event"], "end");
+    assert_eq!(events.last().unwrap()["ok"], true);
+    // Every line printed is among the events, parsed: the summary last of them.
+    let printed: Vec<&Value> = events
+        .iter()
+        .filter(|e| e["event"] == "output")
+        .map(|e| &e["line"])
+        .collect();
+    assert_eq!(printed.len(), out.transitions.len() + 1);
+    assert_eq!(printed.last().unwrap()["summary"], out.summary);
+    let times: Vec<f64> = events.iter().map(|e| e["t_s"].as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "in time order");
+}
