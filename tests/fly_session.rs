@@ -72,6 +72,9 @@ fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
         .collect();
     assert_eq!(printed.len(), out.transitions.len() + 1);
     assert_eq!(printed.last().unwrap()["summary"], out.summary);
+    let log = std::fs::read_to_string(session.join("cinepilot.log")).expect("the log file");
+    assert!(log.contains("fly: vehicle connected"), "{log}");
+    assert!(log.contains("fly: done"), "{log}");
     let times: Vec<f64> = events.iter().map(|e| e["t_s"].as_f64().unwrap()).collect();
     assert!(times.windows(2).all(|w| w[0] <= w[1]), "in time order");
 }

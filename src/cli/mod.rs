@@ -106,6 +106,17 @@ pub fn bundled_scene_path() -> PathBuf {
         .join("dance-duet.toml")
 }
 
+/// The session's log file of `args`, where it keeps a record (`fly --session-dir`).
+pub fn log_file(args: &Args) -> Option<PathBuf> {
+    match &args.command {
+        Some(Command::Fly(f)) => f
+            .session_dir
+            .as_deref()
+            .map(|dir| crate::record::SessionFolder::unmade(dir).log_path()),
+        _ => None,
+    }
+}
+
 /// Run `args`, writing results to `out`.
 pub fn run(args: Args, out: &mut impl Write) -> Result<(), CliError> {
     let shots_path = args.shots.clone().unwrap_or_else(default_shots_path);

@@ -7,41 +7,24 @@
 
 use std::io;
 use std::path::Path;
-use std::sync::{Arc, Mutex, Weak};
-use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use serde_json::{Map, Value};
 
-use super::writer::RecordWriter;
-
-/// How often the ticker flushes what was written.
-const TICK: Duration = Duration::from_millis(500);
+use super::writer::{RecordWriter, SharedRecord};
 
 /// A shared handle on one session's event log.
 #[derive(Clone, Debug)]
 pub struct EventLog {
-    inner: Arc<Mutex<RecordWriter>>,
+    inner: SharedRecord,
     opened: Instant,
 }
 
 impl EventLog {
-    /// Create the log at `path` and start its ticker (which ends when the last handle drops).
+    /// Create the log at `path`, flushed by its ticker (which ends when the last handle drops).
     pub fn create(path: &Path) -> io::Result<Self> {
-        let inner = Arc::new(Mutex::new(RecordWriter::create(path)?));
-        let weak: Weak<Mutex<RecordWriter>> = Arc::downgrade(&inner);
-        std::thread::Builder::new()
-            .name("event-log".into())
-            .spawn(move || {
-                while let Some(writer) = weak.upgrade() {
-                    if let Ok(mut w) = writer.lock() {
-                        let _ = w.flush_pending();
-                    }
-                    drop(writer);
-                    std::thread::sleep(TICK);
-                }
-            })?;
         Ok(Self {
-            inner,
+            inner: SharedRecord::create(path)?,
             opened: Instant::now(),
         })
     }
@@ -82,10 +65,7 @@ impl EventLog {
     }
 
     fn writer(&self) -> std::sync::MutexGuard<'_, RecordWriter> {
-        // A thread that panicked while logging leaves a usable writer: keep logging.
-        self.inner
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
+        self.inner.lock()
     }
 }
 
@@ -111,7 +91,7 @@ mod tests {
             .join()
             .unwrap();
         // Nobody flushes: the ticker does, within half a second.
-        std::thread::sleep(TICK * 3);
+        std::thread::sleep(std::time::Duration::from_millis(1500));
         let text = std::fs::read_to_string(&path).unwrap();
         let lines: Vec<Value> = text
             .lines()

@@ -52,6 +52,13 @@ impl SessionFolder {
         })
     }
 
+    /// The folder `root` as it will be, without making it (its paths, before the session).
+    pub fn unmade(root: &Path) -> Self {
+        Self {
+            root: root.to_owned(),
+        }
+    }
+
     pub fn root(&self) -> &Path {
         &self.root
     }

@@ -7,14 +7,16 @@
 //! - `folder`: [`SessionFolder`], one folder per session named by its UTC start time, and the
 //!   paths of what goes in it (the `.tlog`, each tracker's raw `.sbp`, the event log, the log,
 //!   the flown plans);
-//! - `events`: [`EventLog`], the timestamped JSON-lines log of what happened, shared by threads.
+//! - `events`: [`EventLog`], the timestamped JSON-lines log of what happened, shared by threads;
+//! - `logging`: the process's `tracing` subscriber (stderr by `RUST_LOG`, the session's log file).
 //!
 //! An adapter: files and the wall clock, nothing else of the crate.
 
 pub mod events;
 pub mod folder;
+pub mod logging;
 pub mod writer;
 
 pub use events::EventLog;
 pub use folder::SessionFolder;
-pub use writer::{FLUSH_EVERY, RecordWriter};
+pub use writer::{FLUSH_EVERY, RecordWriter, SharedRecord};

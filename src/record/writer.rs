@@ -5,10 +5,44 @@
 use std::fs::{File, OpenOptions};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard, Weak};
 use std::time::{Duration, Instant};
 
 /// The longest a written byte waits in the buffer while the writer is written or ticked.
 pub const FLUSH_EVERY: Duration = Duration::from_secs(1);
+/// How often a shared writer's ticker flushes what was written.
+const TICK: Duration = Duration::from_millis(500);
+
+/// A record file written by several threads, whose own ticker thread flushes what was written
+/// within half a second even while nobody writes (it ends when the last handle drops).
+#[derive(Clone, Debug)]
+pub struct SharedRecord(Arc<Mutex<RecordWriter>>);
+
+impl SharedRecord {
+    pub fn create(path: &Path) -> io::Result<Self> {
+        let inner = Arc::new(Mutex::new(RecordWriter::create(path)?));
+        let weak: Weak<Mutex<RecordWriter>> = Arc::downgrade(&inner);
+        std::thread::Builder::new()
+            .name("record-flush".into())
+            .spawn(move || {
+                while let Some(writer) = weak.upgrade() {
+                    if let Ok(mut w) = writer.lock() {
+                        let _ = w.flush_pending();
+                    }
+                    drop(writer);
+                    std::thread::sleep(TICK);
+                }
+            })?;
+        Ok(Self(inner))
+    }
+
+    /// The writer, for one write (a thread that panicked while writing leaves it usable).
+    pub fn lock(&self) -> MutexGuard<'_, RecordWriter> {
+        self.0
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+}
 
 /// One record file.
 #[derive(Debug)]

@@ -197,14 +197,21 @@ fn fly(
             "version": env!("CARGO_PKG_VERSION"),
         }),
     );
+    tracing::info!(session = ?args.session_dir, "fly: starting");
     let mut teed = Teed::new(out, events.clone());
     let result = fly_recorded(args, library, &mut teed, watch, record.as_ref());
     match &result {
         Ok(()) => log("end", json!({ "ok": true })),
         Err(e) => log("end", json!({ "ok": false, "error": e.to_string() })),
     }
+    match &result {
+        Ok(()) => tracing::info!("fly: done"),
+        // main says the error on stderr; the log file keeps it.
+        Err(e) => tracing::info!("fly: ended with an error: {e}"),
+    }
     if let Some(error) = events.as_ref().and_then(EventLog::error) {
         eprintln!("fly: the session's record is incomplete: {error}");
+        tracing::error!("the session's record is incomplete: {error}");
     }
     result
 }
@@ -341,6 +348,7 @@ fn fly_recorded(
     let fail = |e: crate::link::LinkError| CliError::NoSafeResult(e.to_string());
     session.wait_for_heartbeat(CONNECT_TIMEOUT).map_err(fail)?;
     eprintln!("fly: vehicle connected; tlog {:?}", session.tlog_path());
+    tracing::info!(tlog = ?session.tlog_path(), "fly: vehicle connected");
     if let Some(r) = record {
         let _ = r
             .events
