@@ -18,6 +18,18 @@ use cinepilot::files::{
 };
 use cinepilot::sim::SceneScript;
 
+/// Whether `done` held within `within_s`.
+fn holds_within(director: &Director, within_s: f64, done: impl Fn(&Snapshot) -> bool) -> bool {
+    let until = Instant::now() + Duration::from_secs_f64(within_s);
+    while Instant::now() < until {
+        if done(&director.snapshot()) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    done(&director.snapshot())
+}
+
 fn wait(director: &Director, what: &str, within_s: f64, done: impl Fn(&Snapshot) -> bool) {
     let until = Instant::now() + Duration::from_secs_f64(within_s);
     loop {
@@ -99,33 +111,48 @@ fn a_live_shot_follows_a_walk_and_hands_over_to_the_next_shot_from_the_moving_ca
     let walk_rms = rms(&errors);
     eprintln!("apex live over the walk: framing rms {walk_rms:.4} (tracked positions)");
     assert!(walk_rms < 0.05, "framing rms {walk_rms}");
-    // The next shot, called while the camera follows the walk: planned from its motion.
+    // The next shot, called while the camera follows the walk: planned from its motion. The
+    // pair walks at the camera, so a move may be refused (a stop of it would meet their walk)
+    // or not be flyable yet; the director then calls it again, as an operator would.
     let close = shot_index(&director, "close-apex");
-    director.preview(close);
-    wait(
-        &director,
-        "close apex previewed from the moving camera",
-        30.0,
-        |s| {
-            s.preview
-                .as_ref()
-                .is_some_and(|p| p.label == "close-apex" && p.from_motion)
-        },
-    );
-    let preview = director.snapshot().preview.clone().expect("the preview");
-    let first = preview.plan.trajectory.samples[0];
-    assert!(
-        first.velocity_m_s.norm() > 0.2,
-        "from the motion: {}",
-        first.velocity_m_s
-    );
-    director.fly();
-    wait(&director, "moving to the close apex", 10.0, |s| {
+    let moving_to_close = |s: &Snapshot| {
         s.live
             .view
             .as_ref()
             .is_some_and(|v| v.label == "close-apex" && v.moving)
-    });
+    };
+    let mut attempts = 0;
+    while !moving_to_close(&director.snapshot()) {
+        attempts += 1;
+        assert!(
+            attempts <= 5,
+            "no hand-over to the close apex in 5 calls; log:\n{}",
+            director.snapshot().log.join("\n")
+        );
+        director.preview(close);
+        wait(
+            &director,
+            "close apex previewed from the moving camera",
+            30.0,
+            |s| {
+                s.preview
+                    .as_ref()
+                    .is_some_and(|p| p.label == "close-apex" && p.from_motion)
+            },
+        );
+        let preview = director.snapshot().preview.clone().expect("the preview");
+        let first = preview.plan.trajectory.samples[0];
+        assert!(
+            first.velocity_m_s.norm() > 0.2,
+            "from the motion: {}",
+            first.velocity_m_s
+        );
+        director.fly();
+        if !holds_within(&director, 10.0, moving_to_close) {
+            eprintln!("close apex call {attempts}: not handed over (refused or not flyable)");
+        }
+    }
+    eprintln!("handed over to the close apex on call {attempts}");
     wait(&director, "close apex live on arrival", 60.0, |s| {
         live_on(s, "close-apex")
     });
