@@ -27,6 +27,7 @@ fn config() -> DirectorConfig {
         library: load_shot_library(&default_shots_path()).expect("the shot library"),
         profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
         tlog_dir: std::env::temp_dir().join("cinepilot-bench-console"),
+        record: None,
     }
 }
 

@@ -49,6 +49,7 @@ fn config_of(scene: &str, dir: &temp_dir::TempDir) -> DirectorConfig {
         library: load_shot_library(&default_shots_path()).expect("the shot library"),
         profile: cinepilot::files::load_vehicle(&default_vehicle_path()).expect("the Solo"),
         tlog_dir: dir.0.join("tlogs"),
+        record: None,
     }
 }
 

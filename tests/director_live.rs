@@ -76,6 +76,7 @@ fn a_live_shot_follows_a_walk_and_hands_over_to_the_next_shot_from_the_moving_ca
         library: load_shot_library(&default_shots_path()).expect("library"),
         profile: load_vehicle(&default_vehicle_path()).expect("Solo"),
         tlog_dir: dir.0.join("tlogs"),
+        record: None,
     };
     let director = Director::start_simulated(config).expect("the simulated field");
     assert!(director.simulates_trackers());

@@ -53,6 +53,7 @@ fn the_director_logs_a_fix_degraded_at_run_time_and_a_silent_tracker() {
         library: load_shot_library(&default_shots_path()).expect("the shot library"),
         profile: load_vehicle(&default_vehicle_path()).expect("the Solo"),
         tlog_dir: dir.0.join("tlogs"),
+        record: None,
     };
     let director =
         Director::start_configured(config, Some(field), None).expect("the director starts");

@@ -302,6 +302,7 @@ fn the_consoles_director_flies_a_preview_and_aborts_it() {
         library: load_shot_library(&default_shots_path()).expect("library"),
         profile: load_vehicle(&default_vehicle_path()).expect("Solo"),
         tlog_dir: dir.0.join("tlogs"),
+        record: None,
     };
     let field = FieldConfig {
         base: ORIGIN,

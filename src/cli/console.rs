@@ -25,6 +25,11 @@ pub struct ConsoleArgs {
     /// ~/.local/share/cinepilot/tlogs on Linux).
     #[arg(long, value_name = "DIR")]
     pub tlog_dir: Option<PathBuf>,
+    /// Keep the session's record in this folder (made if need be): the .tlog as vehicle.tlog
+    /// (instead of in --tlog-dir), each tracker's bytes as received (trackers/NAME.sbp) and the
+    /// event log (events.jsonl: every line of the director's log, every warning, timed).
+    #[arg(long, value_name = "DIR")]
+    pub session_dir: Option<PathBuf>,
     /// A field configuration: real trackers (and the base station as the ENU origin). Without
     /// --vehicle the simulated Solo flies among them.
     #[arg(long, value_name = "FILE")]
@@ -60,6 +65,14 @@ pub fn run(args: &ConsoleArgs, library: &ShotLibrary) -> Result<(), CliError> {
                 .unwrap_or_else(default_vehicle_path),
         )?,
         tlog_dir: tlog_dir(args.tlog_dir.as_ref())?,
+        record: args
+            .session_dir
+            .as_deref()
+            .map(crate::record::SessionFolder::at)
+            .transpose()
+            .map_err(|e| {
+                CliError::BadInput(format!("--session-dir: cannot keep the session there: {e}"))
+            })?,
     };
     if let Some(s) = args.measure_frames
         && !(s.is_finite() && s > 0.0 && s <= 600.0)

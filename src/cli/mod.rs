@@ -109,12 +109,11 @@ pub fn bundled_scene_path() -> PathBuf {
 /// The session's log file of `args`, where it keeps a record (`fly --session-dir`).
 pub fn log_file(args: &Args) -> Option<PathBuf> {
     match &args.command {
-        Some(Command::Fly(f)) => f
-            .session_dir
-            .as_deref()
-            .map(|dir| crate::record::SessionFolder::unmade(dir).log_path()),
+        Some(Command::Fly(f)) => f.session_dir.as_deref(),
+        Some(Command::Console(c)) => c.session_dir.as_deref(),
         _ => None,
     }
+    .map(|dir| crate::record::SessionFolder::unmade(dir).log_path())
 }
 
 /// Run `args`, writing results to `out`.

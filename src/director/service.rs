@@ -27,7 +27,8 @@ use crate::director::snapshot::{DirectorConfig, FlightState, Snapshot};
 use crate::director::worker::{Worker, hold};
 use crate::files::FieldConfig;
 use crate::link::{AbortHandle, LinkUrl, Session, SessionSettings};
-use crate::tracking::{TrackerSnapshot, TrackingEvent, TrackingHub};
+use crate::record::EventLog;
+use crate::tracking::{Delivery, TrackerSnapshot, TrackingEvent, TrackingHub};
 
 /// How long BRAKE is retried before the hold is reported as unconfirmed.
 pub(crate) const BRAKE_TIMEOUT: Duration = Duration::from_secs(5);
@@ -65,6 +66,10 @@ pub(crate) struct Shared {
     pub(crate) snapshot: ArcSwap<Snapshot>,
     pub(crate) stream_abort: Mutex<Option<AbortHandle>>,
     pub(crate) stop: AtomicBool,
+    /// The session's event log, when it keeps a record.
+    pub(crate) events: Option<EventLog>,
+    /// Whether the record's first write error has been said.
+    record_error_said: AtomicBool,
 }
 
 impl Shared {
@@ -90,7 +95,8 @@ impl Shared {
             let extra = s.warnings.len().saturating_sub(WARNINGS_KEPT);
             s.warnings.drain(..extra);
         });
-        self.log(format!("WARNING: {line}"));
+        self.record("warning", &line);
+        self.push_log(format!("WARNING: {line}"));
     }
 
     /// Log what the trackers report (fix changes, drop-outs, silences); bad news as warnings.
@@ -107,6 +113,29 @@ impl Shared {
 
     pub(crate) fn log(&self, line: impl Into<String>) {
         let line = line.into();
+        self.record("log", &line);
+        self.push_log(line);
+    }
+
+    /// Keep `line` in the event log as an `event`; a record that cannot be written is said
+    /// once, as a warning in the director's log (the session goes on).
+    fn record(&self, event: &str, line: &str) {
+        let Some(events) = &self.events else {
+            return;
+        };
+        if events
+            .log(event, serde_json::json!({ "line": line }))
+            .is_err()
+            && !self.record_error_said.swap(true, Ordering::SeqCst)
+        {
+            let why = events.error().unwrap_or_default();
+            self.push_log(format!(
+                "WARNING: the session's record is incomplete: {why}"
+            ));
+        }
+    }
+
+    fn push_log(&self, line: String) {
         self.update(|s| {
             s.log.push(line);
             let extra = s.log.len().saturating_sub(LOG_LINES);
@@ -137,11 +166,11 @@ impl Director {
     pub fn start_simulated(config: DirectorConfig) -> std::io::Result<Director> {
         let mut settings =
             SessionSettings::new(LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid URL"));
-        settings.tlog_dir = Some(config.tlog_dir.clone());
+        place_tlog(&mut settings, &config);
         let session = Arc::new(Session::open(settings)?);
         let gcs = session.local_addr().expect("a UDP link has an address");
         let field = SimulatedField::start(&config.scene, gcs, vehicle_start(&config))?;
-        let hub = Arc::new(TrackingHub::start(field.specs.clone(), None)?);
+        let hub = Arc::new(start_trackers(field.specs.clone(), &config)?);
         let origin = field.origin;
         let mut director = Director::with(config, session, hub, Some(origin))?;
         director._field = Some(SimulatedParts {
@@ -164,7 +193,7 @@ impl Director {
         let mut settings = vehicle.unwrap_or_else(|| {
             SessionSettings::new(LinkUrl::parse("udpin:127.0.0.1:0").expect("a valid URL"))
         });
-        settings.tlog_dir = Some(config.tlog_dir.clone());
+        place_tlog(&mut settings, &config);
         let session = Arc::new(Session::open(settings)?);
         let origin = match (&field, simulated) {
             (Some(f), _) => Some(f.base),
@@ -183,7 +212,7 @@ impl Director {
             None
         };
         let specs = field.map(|f| f.trackers).unwrap_or_default();
-        let hub = Arc::new(TrackingHub::start(specs, None)?);
+        let hub = Arc::new(start_trackers(specs, &config)?);
         let mut director = Director::with(config, session, hub, origin)?;
         director._field = sim;
         Ok(director)
@@ -208,12 +237,29 @@ impl Director {
             warnings_seen: 0,
             live: Default::default(),
         };
+        let events = match &config.record {
+            Some(folder) => Some(EventLog::create(&folder.events_path())?),
+            None => None,
+        };
+        if let Some(events) = &events {
+            let _ = events.log(
+                "session",
+                serde_json::json!({
+                    "command": "console",
+                    "args": std::env::args().skip(1).collect::<Vec<_>>(),
+                    "version": env!("CARGO_PKG_VERSION"),
+                    "tlog": session.tlog_path(),
+                }),
+            );
+        }
         let shared = Arc::new(Shared {
             session,
             hub,
             snapshot: ArcSwap::from_pointee(snapshot),
             stream_abort: Mutex::new(None),
             stop: AtomicBool::new(false),
+            events,
+            record_error_said: AtomicBool::new(false),
         });
         let weak = Arc::downgrade(&shared);
         shared
@@ -389,4 +435,20 @@ fn first_shot_camera(config: &DirectorConfig) -> Option<crate::core::model::Came
             .ok()
             .map(|s| s.pose)
     })
+}
+
+/// The tlog goes in the session's record where it keeps one, else in the tlog folder.
+fn place_tlog(settings: &mut SessionSettings, config: &DirectorConfig) {
+    match &config.record {
+        Some(folder) => settings.tlog_path = Some(folder.tlog_path()),
+        None => settings.tlog_dir = Some(config.tlog_dir.clone()),
+    }
+}
+
+/// The trackers, their bytes recorded where the session keeps a record.
+fn start_trackers(
+    specs: Vec<crate::tracking::TrackerSpec>,
+    config: &DirectorConfig,
+) -> std::io::Result<TrackingHub> {
+    TrackingHub::start_recording(specs, None, Delivery::Changes, config.record.as_ref())
 }

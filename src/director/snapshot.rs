@@ -18,8 +18,12 @@ pub struct DirectorConfig {
     pub scene: Scene,
     pub library: ShotLibrary,
     pub profile: VehicleProfile,
-    /// Where the session's `.tlog` goes.
+    /// Where the session's `.tlog` goes (without a record).
     pub tlog_dir: std::path::PathBuf,
+    /// The session's record (`--session-dir`): its `vehicle.tlog` instead of one in
+    /// `tlog_dir`, each tracker's bytes as received, and the event log of everything the
+    /// director logs (each line, each warning, with its time).
+    pub record: Option<crate::record::SessionFolder>,
 }
 
 /// One shot the director can pick: its label ("internal Ana"), and the composed pose or why
