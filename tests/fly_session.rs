@@ -11,11 +11,9 @@ use cinepilot::tracking::decode::Framer;
 use fly_child::Fly;
 use serde_json::Value;
 
-#[test]
-fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
-    let dir = temp_dir::TempDir::new("fly_session", "record");
-    let session = dir.0.join("session");
-    let args: Vec<String> = [
+/// `fly` taking off to the apex, live for `hold_s` while B walks away, its record in `session`.
+fn recorded_fly_args(session: &std::path::Path, hold_s: &str) -> Vec<String> {
+    [
         "--scene",
         "assets/scenes/selfie-pair.toml",
         "--takeoff",
@@ -25,7 +23,7 @@ fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
         "apex",
         "--live",
         "--hold",
-        "3",
+        hold_s,
         "--script",
         "walk-away",
         "--session-dir",
@@ -33,7 +31,14 @@ fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
     .iter()
     .map(|s| s.to_string())
     .chain([session.display().to_string()])
-    .collect();
+    .collect()
+}
+
+#[test]
+fn a_flight_keeps_its_tlog_its_trackers_bytes_and_its_events() {
+    let dir = temp_dir::TempDir::new("fly_session", "record");
+    let session = dir.0.join("session");
+    let args = recorded_fly_args(&session, "3");
     let out = Fly::spawn(&args).output();
 
     let tlog = std::fs::read(session.join("vehicle.tlog")).expect("the tlog");
@@ -84,25 +89,7 @@ fn killed_with_sigkill_the_record_is_readable_to_the_last_second() {
     use std::time::{Duration, SystemTime, UNIX_EPOCH};
     let dir = temp_dir::TempDir::new("fly_session", "killed");
     let session = dir.0.join("session");
-    let args: Vec<String> = [
-        "--scene",
-        "assets/scenes/selfie-pair.toml",
-        "--takeoff",
-        "3",
-        "--reposition",
-        "--to",
-        "apex",
-        "--live",
-        "--hold",
-        "60",
-        "--script",
-        "walk-away",
-        "--session-dir",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([session.display().to_string()])
-    .collect();
+    let args = recorded_fly_args(&session, "60");
     let mut fly = Fly::spawn(&args);
     fly.wait_for("live framing error", Duration::from_secs(90));
     std::thread::sleep(Duration::from_secs(2));

@@ -63,12 +63,13 @@ fn run(script: SceneScript, setup: Setup) -> Vec<Vec<Sample>> {
                 REPORT_ORIGIN,
                 3 + i as u64,
             );
+            let field = tracker_settings(&config, "s");
             let settings = TrackerSettings {
                 initial_yaw_rad: match setup {
-                    Setup::Field => tracker_settings(&config, "s").initial_yaw_rad,
+                    Setup::Field => field.initial_yaw_rad,
                     Setup::NoBearing | Setup::NoImu => None,
                 },
-                ..tracker_settings(&config, "s")
+                ..field
             };
             assert!(settings.heading_from_motion, "the field's default");
             let mut tracker = SimulatedTracker::with_settings(config, settings);

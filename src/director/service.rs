@@ -242,14 +242,9 @@ impl Director {
             None => None,
         };
         if let Some(events) = &events {
-            let _ = events.log(
-                "session",
-                serde_json::json!({
-                    "command": "console",
-                    "args": std::env::args().skip(1).collect::<Vec<_>>(),
-                    "version": env!("CARGO_PKG_VERSION"),
-                    "tlog": session.tlog_path(),
-                }),
+            let _ = events.log_session(
+                "console",
+                serde_json::json!({ "tlog": session.tlog_path() }),
             );
         }
         let shared = Arc::new(Shared {

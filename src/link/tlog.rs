@@ -61,10 +61,8 @@ impl TlogWriter {
     }
 
     pub fn write_frame_at(&mut self, unix_us: u64, frame_bytes: &[u8]) -> io::Result<()> {
-        let mut record = Vec::with_capacity(TIMESTAMP_LEN + frame_bytes.len());
-        record.extend_from_slice(&unix_us.to_be_bytes());
-        record.extend_from_slice(frame_bytes);
-        self.out.write(&record)?;
+        self.out.write(&unix_us.to_be_bytes())?;
+        self.out.write(frame_bytes)?;
         self.frames += 1;
         Ok(())
     }

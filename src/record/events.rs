@@ -55,6 +55,22 @@ impl EventLog {
         self.writer().write(text.as_bytes())
     }
 
+    /// The log's first event, `session`: the `command`, this process's arguments and version,
+    /// and `fields` (an object's members).
+    pub fn log_session(&self, command: &str, fields: Value) -> io::Result<()> {
+        let mut members = Map::new();
+        members.insert("command".into(), Value::from(command));
+        members.insert(
+            "args".into(),
+            Value::from(std::env::args().skip(1).collect::<Vec<_>>()),
+        );
+        members.insert("version".into(), Value::from(env!("CARGO_PKG_VERSION")));
+        if let Value::Object(more) = fields {
+            members.extend(more);
+        }
+        self.log("session", Value::Object(members))
+    }
+
     /// The first write error of the log, naming its file.
     pub fn error(&self) -> Option<String> {
         self.writer().error().map(str::to_owned)
@@ -80,8 +96,7 @@ mod tests {
 
     #[test]
     fn lines_are_json_objects_with_their_times_and_reach_the_disk_unflushed() {
-        let dir = std::env::temp_dir().join(format!("cinepilot-events-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = crate::record::scratch_dir("events");
         let path = dir.join("events.jsonl");
         let log = EventLog::create(&path).unwrap();
         log.log("preview", json!({"shot": "apex", "duration_s": 6.5}))

@@ -132,8 +132,7 @@ mod tests {
 
     #[test]
     fn two_sessions_in_one_second_get_two_folders() {
-        let parent = std::env::temp_dir().join(format!("cinepilot-folder-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&parent);
+        let parent = crate::record::scratch_dir("folder");
         let a = SessionFolder::create_in(&parent).unwrap();
         let b = SessionFolder::create_in(&parent).unwrap();
         assert_ne!(a, b);

@@ -20,3 +20,11 @@ pub mod writer;
 pub use events::EventLog;
 pub use folder::SessionFolder;
 pub use writer::{FLUSH_EVERY, RecordWriter, SharedRecord};
+
+/// An emptied folder for one unit test's files: `$TMP/cinepilot-{name}-{pid}`.
+#[cfg(test)]
+pub(crate) fn scratch_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("cinepilot-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}

@@ -138,10 +138,9 @@ mod tests {
     use super::*;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("cinepilot-writer-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir.join("sub").join("file.bin")
+        crate::record::scratch_dir(&format!("writer-{name}"))
+            .join("sub")
+            .join("file.bin")
     }
 
     #[test]

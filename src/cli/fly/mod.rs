@@ -189,25 +189,22 @@ fn fly(
             let _ = events.log(event, fields);
         }
     };
-    log(
-        "session",
-        json!({
-            "command": "fly",
-            "args": std::env::args().skip(1).collect::<Vec<_>>(),
-            "version": env!("CARGO_PKG_VERSION"),
-        }),
-    );
+    if let Some(events) = &events {
+        let _ = events.log_session("fly", serde_json::Value::Null);
+    }
     tracing::info!(session = ?args.session_dir, "fly: starting");
     let mut teed = Teed::new(out, events.clone());
     let result = fly_recorded(args, library, &mut teed, watch, record.as_ref());
     match &result {
-        Ok(()) => log("end", json!({ "ok": true })),
-        Err(e) => log("end", json!({ "ok": false, "error": e.to_string() })),
-    }
-    match &result {
-        Ok(()) => tracing::info!("fly: done"),
-        // main says the error on stderr; the log file keeps it.
-        Err(e) => tracing::info!("fly: ended with an error: {e}"),
+        Ok(()) => {
+            log("end", json!({ "ok": true }));
+            tracing::info!("fly: done");
+        }
+        Err(e) => {
+            log("end", json!({ "ok": false, "error": e.to_string() }));
+            // main says the error on stderr; the log file keeps it.
+            tracing::info!("fly: ended with an error: {e}");
+        }
     }
     if let Some(error) = events.as_ref().and_then(EventLog::error) {
         eprintln!("fly: the session's record is incomplete: {error}");

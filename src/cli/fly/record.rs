@@ -67,8 +67,7 @@ mod tests {
 
     #[test]
     fn every_printed_line_is_logged_parsed() {
-        let dir = std::env::temp_dir().join(format!("cinepilot-teed-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = crate::record::scratch_dir("teed");
         let record = FlyRecord::open(SessionFolder::at(&dir).unwrap()).unwrap();
         let mut stdout = Vec::new();
         {

@@ -607,10 +607,11 @@ impl LiveController {
         // The view: aimed from where the camera will be, at the framed point where the
         // subjects will be, or along the pose's own view.
         let target = followed.map_or((0.5, 1.0 / 3.0), |g| g.target);
-        let widest_crop_rad =
+        // The tightest crop allowed (min_resolution is at most 1: never wider than the sensor).
+        let min_fov_rad =
             2.0 * (self.params.min_resolution * (0.5 * template.camera.fov_max_rad).tan()).atan();
         let composed_fov_rad = followed.map_or(self.fov_rad, |g| g.fov_rad);
-        let fov_goal = composed_fov_rad.max(widest_crop_rad.min(template.camera.fov_max_rad));
+        let fov_goal = composed_fov_rad.max(min_fov_rad);
         let crop_yields = fov_goal > composed_fov_rad + 1e-9;
         let zoom_step = self.params.max_zoom_rate_rad_s * dt_s;
         self.fov_rad += (fov_goal - self.fov_rad).clamp(-zoom_step, zoom_step);
